@@ -1,0 +1,54 @@
+"""Where the data folders (scenes/, assets/) live, and name -> file lookup.
+
+The data sits beside the package in the source tree (install with `pip install -e .`), or wherever
+`TPVRT_HOME` points. A name is looked up there; anything that looks like a path is used as given.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from .errors import ConfigError
+
+
+def data_home() -> Path:
+    env = os.environ.get("TPVRT_HOME")
+    if env:
+        return Path(env)
+    return Path(__file__).resolve().parent.parent
+
+
+def scenes_dir() -> Path:
+    return data_home() / "scenes"
+
+
+def vehicles_dir() -> Path:
+    return data_home() / "assets" / "vehicles"
+
+
+def pilots_dir() -> Path:
+    return data_home() / "assets" / "pilots"
+
+
+def models_dir() -> Path:
+    return data_home() / "assets" / "models"
+
+
+def resolve(name_or_path: str, folder: Path, what: str) -> Path:
+    """A file for `name_or_path`: an existing path, or `folder/NAME.toml`."""
+    p = Path(name_or_path)
+    if p.suffix == ".toml" or os.sep in name_or_path or "/" in name_or_path:
+        if not p.exists():
+            raise ConfigError(p, None, None, f"{what} file not found")
+        return p
+    candidate = folder / f"{name_or_path}.toml"
+    if candidate.exists():
+        return candidate
+    known = sorted(f.stem for f in folder.glob("*.toml")) if folder.exists() else []
+    raise ConfigError(folder, None, None,
+                      f"unknown {what} {name_or_path!r}; known: {', '.join(known) or '(none)'}")
+
+
+def list_names(folder: Path) -> list[str]:
+    return sorted(f.stem for f in folder.glob("*.toml")) if folder.exists() else []
