@@ -51,15 +51,16 @@ class Frame:
     ax_pilot_mps2: float
     ay_pilot_mps2: float
     az_pilot_mps2: float
-    # pilot controls (see vehicle/fcs.py) and the active commands (SI, per axis mode)
+    # pilot controls (see vehicle/fcs.py) and the active commands: value in SI units of the axis
+    # mode (m, m/s, rad, rad/s), modes = (lon, lat, vert, dir) mode names
     lon_norm: float
     lat_norm: float
     col_norm: float
     ped_norm: float
-    cmd_lon: float
-    cmd_lat: float
-    cmd_vert: float
-    cmd_dir: float
+    cmd_lon_si: float
+    cmd_lat_si: float
+    cmd_vert_si: float
+    cmd_dir_si: float
     modes: tuple[str, str, str, str]
     # ground contact and extras
     wow: tuple[bool, ...] = ()

@@ -1,0 +1,51 @@
+"""The `tpvrt` command line. Every subcommand lives in a module with `register(subparsers)`;
+this file only assembles them, and turns a ConfigError into one line on stderr and exit code 2."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from .errors import ConfigError
+
+# modules that add subcommands (each defines register(subparsers)); missing ones are skipped
+SUBCOMMAND_MODULES = (
+    "tpvrt.commands",        # run, list
+    "tpvrt.fg.cli",          # fg command|launch, replay --fg
+    "tpvrt.viz.cli",         # export-html
+    "tpvrt.analysis.cli",    # trim, model-report
+    "tpvrt.manual.cli",      # joystick, fly
+    "tpvrt.calibrate.cli",   # calibrate
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="tpvrt", description="Task-Pilot-Vehicle real-time flight simulator")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name in SUBCOMMAND_MODULES:
+        try:
+            mod = importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            if exc.name == name:
+                continue
+            raise
+        mod.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ConfigError as exc:
+        print(f"tpvrt: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("tpvrt: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
