@@ -1,0 +1,80 @@
+"""`tpvrt run` and `tpvrt list`."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .errors import ConfigError
+from . import paths
+from .run import RunOptions, fly, prepare
+from .recorder import Recorder
+
+KT = 0.514444
+FT = 0.3048
+
+
+def register(sub) -> None:
+    p = sub.add_parser("run", help="fly a scene's task with the pilot model and write a run folder")
+    p.add_argument("scene", help="scene name (see `tpvrt list`) or path to a scene .toml")
+    p.add_argument("--vehicle", help="vehicle name or file (default: the scene's)")
+    p.add_argument("--pilot", help="pilot parameter set name or file (default: the scene's)")
+    p.add_argument("--out", type=Path, help="run folder (default: runs/SCENE-TIMESTAMP)")
+    p.add_argument("--duration", type=float, help="time limit in seconds (default: the scene's)")
+    p.add_argument("--seed", type=int, default=0, help="random seed for cue noise (default 0)")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--quiet", action="store_true", help="print only the summary line")
+    p.set_defaults(func=cmd_run)
+
+    q = sub.add_parser("list", help="list the scenes, vehicles and pilots tpvrt knows")
+    q.set_defaults(func=cmd_list)
+
+
+def cmd_run(args) -> int:
+    echo = (lambda s: None) if args.quiet else print
+    if args.duration is not None and args.duration <= 0:
+        raise ConfigError("--duration", None, None, "must be a positive number of seconds")
+    opts = RunOptions(args.scene, args.vehicle, args.pilot, args.out, args.duration, args.seed,
+                      plots=not args.no_plots, echo=echo)
+    sim, info = prepare(opts)
+    echo(f"tpvrt run: {info.scene_name} | vehicle {info.vehicle_name} ({sim.vehicle.kind}) | "
+         f"pilot {info.pilot_name} | -> {info.out_dir}")
+    sinks = [Recorder(sim.scene.record_rate_hz)]
+    result = fly(sim, info, sinks, opts)
+    print_summary(result.summary, result.out_dir)
+    return result.exit_code
+
+
+def print_summary(s: dict, out_dir) -> None:
+    fs = s["final_state"]
+    print(f"outcome: {s['outcome']} at t = {s['end_time_s']:.2f} s ({s['reason']})")
+    print(f"final: x {fs['x_m'] / FT:.1f} ft, y {fs['y_m'] / FT:.1f} ft, h {fs['h_m'] / FT:.1f} ft, "
+          f"groundspeed {fs['groundspeed_mps'] / KT:.1f} kt")
+    st = s.get("standards") or {}
+    if st:
+        failed = [c["name"] for c in st["checks"] if not c["passed"]]
+        print(f"standards ({st['kind']}): {'PASSED' if st['passed'] else 'FAILED: ' + '; '.join(failed)}")
+    rtf = s.get("real_time_factor")
+    print(f"wall time {s['wall_time_s']:.2f} s" + (f", {rtf:.0f}x real time" if rtf else ""))
+    print(f"run folder: {out_dir}")
+
+
+def cmd_list(args) -> int:
+    from .task.scene import list_scenes
+    from .pilot.params import list_pilots
+    print("scenes:")
+    for name, desc in list_scenes():
+        print(f"  {name:24s} {desc}")
+    print("vehicles:")
+    for name in paths.list_names(paths.vehicles_dir()):
+        try:
+            from .vehicle.vehicle import load_vehicle
+            v = load_vehicle(name)
+            print(f"  {name:24s} [{v.kind}] {v.description}")
+        except Exception as exc:
+            print(f"  {name:24s} (cannot load: {exc})")
+    print("pilots:")
+    for name, desc in list_pilots():
+        print(f"  {name:24s} {desc}")
+    return 0

@@ -1,0 +1,165 @@
+"""fgfs command lines for FlightGear visual slaves, one instance per view, and starting them.
+
+Each instance turns its own flight model off (`--fdm=null`) and listens for FGNetFDM packets on its
+own UDP port; the FlightGear sink sends the same packet to every port. The paper's three windows
+are `cockpit` (forward), `left` (cockpit, looking left) and `chase` (external observer).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import ConfigError
+from ..frames import SceneReference
+from ..units import FT_M
+
+DEFAULT_AIRCRAFT = "ufo"
+FG_ROOT_DEBIAN = "/usr/share/games/flightgear"
+
+# view name -> fgfs options; view numbers are FlightGear's defaults.xml order
+VIEWS: dict[str, tuple[str, ...]] = {
+    "cockpit": ("--prop:/sim/current-view/view-number=0",),
+    "left": ("--prop:/sim/current-view/view-number=0", "--prop:/sim/view[0]/config/heading-offset-deg=90"),
+    "right": ("--prop:/sim/current-view/view-number=0", "--prop:/sim/view[0]/config/heading-offset-deg=270"),
+    "helicopter": ("--prop:/sim/current-view/view-number=1",),
+    "chase": ("--prop:/sim/current-view/view-number=2",),
+    "tower": ("--prop:/sim/current-view/view-number=3",),
+}
+
+# Aircraft that Debian's flightgear-data packages (bookworm, 2020.3) ship under Aircraft/: no
+# flyable helicopter among them. Static helicopter models (EC-135, AS350 Esquilo) ship under
+# Scenery/Models/Aircraft and can be shown on the ufo with `model` (see fgfs_command).
+DEBIAN_AIRCRAFT = ("ufo", "mibs", "c172p", "c172p-float", "c172p-amphibious", "c172p-ski",
+                   "c172p-bush26", "c172p-bush36")
+DEBIAN_HELICOPTER_MODELS = {
+    "ec135": "Scenery/Models/Aircraft/EC-135_ADAC.xml",
+    "ec135-polizei": "Scenery/Models/Aircraft/EC-135_Polizei.xml",
+    "as350": "Scenery/Models/Aircraft/Helicopter_EsquiloB2.ac",
+}
+
+INSTALL_HINT = ("FlightGear (fgfs) was not found on PATH or in /usr/games. Install it with "
+                "`apt-get install flightgear` (Debian/Ubuntu; ~1.3 GB with its data) or see "
+                "tools/install_flightgear.sh, or pass --fgfs PATH.")
+
+
+@dataclass(frozen=True)
+class SlaveSpec:
+    """One FlightGear instance: which view, which UDP port it listens on, its command line."""
+    view: str
+    port: int
+    argv: tuple[str, ...]
+
+
+def find_fgfs(explicit: str | None = None) -> str | None:
+    """The fgfs executable: `explicit`, else on PATH, else /usr/games/fgfs (Debian); None if absent."""
+    if explicit:
+        return explicit if shutil.which(explicit) or Path(explicit).is_file() else None
+    found = shutil.which("fgfs")
+    if found:
+        return found
+    for candidate in ("/usr/games/fgfs", "/usr/local/games/fgfs"):
+        if os.access(candidate, os.X_OK):
+            return candidate
+    return None
+
+
+def parse_views(text: str, source: str = "--views") -> list[str]:
+    views = [v.strip() for v in str(text).split(",") if v.strip()]
+    if not views:
+        raise ConfigError(source, None, None, "no view given; known views: " + ", ".join(VIEWS))
+    for v in views:
+        if v not in VIEWS:
+            raise ConfigError(source, None, None, f"unknown view {v!r}; known views: {', '.join(VIEWS)}")
+    return views
+
+
+def fgfs_command(reference: SceneReference, port: int, view: str = "cockpit", *,
+                 aircraft: str = DEFAULT_AIRCRAFT, model: str | None = None, rate_hz: float = 60.0,
+                 bind_host: str = "127.0.0.1", timeofday: str = "noon", fgfs: str = "fgfs",
+                 telnet_port: int | None = None, geometry: str | None = None,
+                 software_rendering: bool = False, sound: bool = True,
+                 extra: tuple[str, ...] = ()) -> list[str]:
+    """The fgfs argv of one visual slave at the scene reference, listening on `port`.
+
+    `model` (a path under FlightGear's root, or a key of DEBIAN_HELICOPTER_MODELS) replaces the
+    aircraft's 3D model; `software_rendering` adds the settings a GPU-less X server needs.
+    """
+    if view not in VIEWS:
+        raise ConfigError("--views", None, None, f"unknown view {view!r}; known views: {', '.join(VIEWS)}")
+    argv = [fgfs, f"--aircraft={aircraft}", "--fdm=null",
+            f"--native-fdm=socket,in,{_rate_text(rate_hz)},{bind_host},{port},udp",
+            f"--lat={reference.latitude_deg:.8f}", f"--lon={reference.longitude_deg:.8f}",
+            f"--altitude={reference.elevation_m / FT_M:.1f}", f"--heading={reference.heading_deg:.2f}",
+            f"--timeofday={timeofday}",
+            "--disable-ai-traffic", "--disable-real-weather-fetch", "--disable-splash-screen",
+            *VIEWS[view]]
+    if model:
+        argv.append(f"--prop:/sim/model/path={DEBIAN_HELICOPTER_MODELS.get(model, model)}")
+    if not sound:
+        argv.append("--disable-sound")
+    if telnet_port is not None:
+        argv.append(f"--telnet=socket,bi,30,127.0.0.1,{telnet_port},tcp")
+    if geometry:
+        argv.append(f"--geometry={geometry}")
+    if software_rendering:
+        argv += ["--prop:/sim/rendering/shaders/quality-level=0", "--disable-terrasync"]
+    argv += list(extra)
+    return argv
+
+
+def slave_specs(reference: SceneReference, views: list[str], base_port: int = 5502, **kwargs) -> list[SlaveSpec]:
+    """One instance per view on consecutive ports; sound only in the first; telnet ports follow
+    `telnet_port` consecutively when given."""
+    telnet = kwargs.pop("telnet_port", None)
+    sound = kwargs.pop("sound", True)
+    specs = []
+    for i, view in enumerate(views):
+        argv = fgfs_command(reference, base_port + i, view, sound=sound and i == 0,
+                            telnet_port=None if telnet is None else telnet + i, **kwargs)
+        specs.append(SlaveSpec(view, base_port + i, tuple(argv)))
+    return specs
+
+
+def _rate_text(rate_hz: float) -> str:
+    return str(int(rate_hz)) if float(rate_hz).is_integer() else f"{rate_hz:g}"
+
+
+def launch(specs: list[SlaveSpec], log_dir: Path | None = None, env: dict | None = None) -> list[subprocess.Popen]:
+    """Start every instance in its own process group (stop them with `stop`); fgfs output goes to
+    log_dir/fgfs-VIEW.log when given."""
+    procs = []
+    for spec in specs:
+        out = subprocess.DEVNULL
+        if log_dir is not None:
+            Path(log_dir).mkdir(parents=True, exist_ok=True)
+            out = open(Path(log_dir) / f"fgfs-{spec.view}.log", "wb")
+        procs.append(subprocess.Popen(list(spec.argv), stdout=out, stderr=subprocess.STDOUT,
+                                      stdin=subprocess.DEVNULL, env=env, start_new_session=True))
+        if out is not subprocess.DEVNULL:
+            out.close()
+    return procs
+
+
+def stop(procs: list[subprocess.Popen], timeout_s: float = 10.0) -> None:
+    """Terminate each instance's process group, then kill what is left."""
+    import signal
+    for p in procs:
+        if p.poll() is None:
+            try:
+                os.killpg(p.pid, signal.SIGTERM)
+            except ProcessLookupError:
+                pass
+    for p in procs:
+        try:
+            p.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            pass
+        try:
+            os.killpg(p.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        p.wait()

@@ -1,0 +1,363 @@
+"""FlightGear's native network packets: FGNetFDM v24 (encode, and decode v24/v25), FGNetCtrls v27 (decode).
+
+This is the one place where tpvrt's SI quantities become FlightGear's mixed units (radians and
+metres for position and attitude, ft/s for velocities, knots for airspeed, ft/s^2 for
+accelerations). Layouts follow FlightGear's net_fdm.hxx / net_ctrls.hxx: big-endian, the byte
+layout spelled by one field table per packet from which a single precompiled `struct.Struct` is
+built, so names and offsets cannot drift apart.
+
+FlightGear loops over num_engines/num_tanks/num_wheels without range checks and lets NaN into its
+property tree, so the encoder clamps every count and never sends a NaN or an infinity: non-finite
+values become 0.0 and float32 overflows become +-FLT_MAX, and each such value is counted.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+from dataclasses import dataclass, field, fields as dc_fields
+from typing import Any
+
+from ..units import FT_M, KT_MPS, RAD_DEG
+
+FDM_VERSION = 24
+FDM_VERSION_V25 = 25
+CTRLS_VERSION = 27
+MAX_ENGINES, MAX_WHEELS, MAX_TANKS = 4, 3, 4
+AGL_UNKNOWN_M = -9999.0          # FlightGear computes agl itself when it reads a value below -9000
+FLT_MAX = 3.4028234663852886e38
+
+M_FT = 1.0 / FT_M                # metres (and m/s, m/s^2) -> feet
+MPS_KT = 1.0 / KT_MPS
+
+
+class PacketError(ValueError):
+    """A datagram that is not a packet we can read (length, version)."""
+
+
+# --- layouts: (name, struct code, count) ----------------------------------------------------------
+# Names follow net_fdm.hxx with the unit spelled out; 'x' entries are holes (padding, no value).
+
+_FDM_PART1 = (
+    ("version", "I", 1), ("padding", "I", 1),
+    ("longitude_rad", "d", 1), ("latitude_rad", "d", 1), ("altitude_m", "d", 1),
+    ("agl_m", "f", 1), ("phi_rad", "f", 1), ("theta_rad", "f", 1), ("psi_rad", "f", 1),
+    ("alpha_rad", "f", 1), ("beta_rad", "f", 1),
+    ("phidot_radps", "f", 1), ("thetadot_radps", "f", 1), ("psidot_radps", "f", 1),
+    ("vcas_kt", "f", 1), ("climb_rate_fps", "f", 1),
+    ("v_north_fps", "f", 1), ("v_east_fps", "f", 1), ("v_down_fps", "f", 1),
+    ("v_body_u_fps", "f", 1), ("v_body_v_fps", "f", 1), ("v_body_w_fps", "f", 1),
+    ("a_x_pilot_fps2", "f", 1), ("a_y_pilot_fps2", "f", 1), ("a_z_pilot_fps2", "f", 1),
+    ("stall_warning_norm", "f", 1), ("slip_deg", "f", 1),
+    ("num_engines", "I", 1), ("eng_state", "I", MAX_ENGINES), ("rpm", "f", MAX_ENGINES),
+    ("fuel_flow_gph", "f", MAX_ENGINES), ("fuel_px_psi", "f", MAX_ENGINES),
+    ("egt_degf", "f", MAX_ENGINES), ("cht_degf", "f", MAX_ENGINES), ("mp_osi", "f", MAX_ENGINES),
+    ("tit", "f", MAX_ENGINES), ("oil_temp_degf", "f", MAX_ENGINES), ("oil_px_psi", "f", MAX_ENGINES),
+    ("num_tanks", "I", 1), ("fuel_quantity_gal", "f", MAX_TANKS),
+)
+_FDM_V25_TANKS = (      # only in the reverted v25, between fuel_quantity and num_wheels
+    ("tank_selected", "I", MAX_TANKS), ("capacity_m3", "d", MAX_TANKS),
+    ("unusable_m3", "d", MAX_TANKS), ("density_kgpm3", "d", MAX_TANKS), ("level_m3", "d", MAX_TANKS),
+)
+_FDM_PART3 = (
+    ("num_wheels", "I", 1), ("wow", "I", MAX_WHEELS), ("gear_pos_norm", "f", MAX_WHEELS),
+    ("gear_steer_norm", "f", MAX_WHEELS), ("gear_compression_norm", "f", MAX_WHEELS),
+    ("cur_time_s", "I", 1), ("warp_s", "i", 1), ("visibility_m", "f", 1),
+    ("elevator_norm", "f", 1), ("elevator_trim_tab_norm", "f", 1),
+    ("left_flap_norm", "f", 1), ("right_flap_norm", "f", 1),
+    ("left_aileron_norm", "f", 1), ("right_aileron_norm", "f", 1),
+    ("rudder_norm", "f", 1), ("nose_wheel_norm", "f", 1),
+    ("speedbrake_norm", "f", 1), ("spoilers_norm", "f", 1),
+)
+FDM_V24_LAYOUT = _FDM_PART1 + _FDM_PART3
+FDM_V25_LAYOUT = _FDM_PART1 + _FDM_V25_TANKS + _FDM_PART3
+
+_CTRLS_LAYOUT = (
+    ("version", "I", 1), ("_hole0", "x", 4),
+    ("aileron", "d", 1), ("elevator", "d", 1), ("rudder", "d", 1),
+    ("aileron_trim", "d", 1), ("elevator_trim", "d", 1), ("rudder_trim", "d", 1),
+    ("flaps", "d", 1), ("spoilers", "d", 1), ("speedbrake", "d", 1),
+    ("flaps_power", "I", 1), ("flap_motor_ok", "I", 1), ("num_engines", "I", 1),
+    ("master_bat", "I", 4), ("master_alt", "I", 4), ("magnetos", "I", 4), ("starter_power", "I", 4),
+    ("_hole1", "x", 4),
+    ("throttle", "d", 4), ("mixture", "d", 4), ("condition", "d", 4),
+    ("fuel_pump_power", "I", 4), ("prop_advance", "d", 4),
+    ("feed_tank_to", "I", 4), ("reverse", "I", 4), ("engine_ok", "I", 4), ("mag_left_ok", "I", 4),
+    ("mag_right_ok", "I", 4), ("spark_plugs_ok", "I", 4), ("oil_press_status", "I", 4),
+    ("fuel_pump_ok", "I", 4),
+    ("num_tanks", "I", 1), ("fuel_selector", "I", 8), ("xfer_pump", "I", 5), ("cross_feed", "I", 1),
+    ("_hole2", "x", 4),
+    ("brake_left", "d", 1), ("brake_right", "d", 1), ("copilot_brake_left", "d", 1),
+    ("copilot_brake_right", "d", 1), ("brake_parking", "d", 1),
+    ("gear_handle", "I", 1), ("master_avionics", "I", 1),
+    ("comm_1", "d", 1), ("comm_2", "d", 1), ("nav_1", "d", 1), ("nav_2", "d", 1),
+    ("wind_speed_kt", "d", 1), ("wind_dir_deg", "d", 1), ("turbulence_norm", "d", 1),
+    ("temp_c", "d", 1), ("press_inhg", "d", 1), ("hground_m", "d", 1), ("magvar_deg", "d", 1),
+    ("icing", "I", 1), ("speedup", "I", 1), ("freeze", "I", 1), ("reserved", "I", 25),
+)
+
+
+def _struct_for(layout) -> struct.Struct:
+    return struct.Struct(">" + "".join(f"{n}{c}" if n > 1 else c for _, c, n in layout))
+
+
+FDM_V24 = _struct_for(FDM_V24_LAYOUT)
+FDM_V25 = _struct_for(FDM_V25_LAYOUT)
+CTRLS_V27 = _struct_for(_CTRLS_LAYOUT)
+assert FDM_V24.size == 408 and FDM_V25.size == 552 and CTRLS_V27.size == 744
+
+
+def _split(layout, values) -> dict[str, Any]:
+    """Flat unpacked values -> {name: scalar or tuple}, following a layout (holes take no value)."""
+    out, i = {}, 0
+    for name, code, n in layout:
+        if code == "x":
+            continue
+        out[name] = values[i] if n == 1 else tuple(values[i:i + n])
+        i += n
+    return out
+
+
+# --- FGNetFDM -------------------------------------------------------------------------------------
+
+def _zeros(n, v=0.0):
+    return field(default_factory=lambda: (v,) * n)
+
+
+@dataclass
+class FdmPacket:
+    """One FGNetFDM packet in FlightGear's units (field names as net_fdm.hxx, units spelled out)."""
+    version: int = FDM_VERSION
+    padding: int = 0
+    longitude_rad: float = 0.0
+    latitude_rad: float = 0.0
+    altitude_m: float = 0.0
+    agl_m: float = AGL_UNKNOWN_M
+    phi_rad: float = 0.0
+    theta_rad: float = 0.0
+    psi_rad: float = 0.0
+    alpha_rad: float = 0.0
+    beta_rad: float = 0.0
+    phidot_radps: float = 0.0
+    thetadot_radps: float = 0.0
+    psidot_radps: float = 0.0
+    vcas_kt: float = 0.0
+    climb_rate_fps: float = 0.0
+    v_north_fps: float = 0.0
+    v_east_fps: float = 0.0
+    v_down_fps: float = 0.0
+    v_body_u_fps: float = 0.0
+    v_body_v_fps: float = 0.0
+    v_body_w_fps: float = 0.0
+    a_x_pilot_fps2: float = 0.0
+    a_y_pilot_fps2: float = 0.0
+    a_z_pilot_fps2: float = 0.0
+    stall_warning_norm: float = 0.0
+    slip_deg: float = 0.0
+    num_engines: int = 0
+    eng_state: tuple = _zeros(MAX_ENGINES, 0)
+    rpm: tuple = _zeros(MAX_ENGINES)
+    fuel_flow_gph: tuple = _zeros(MAX_ENGINES)
+    fuel_px_psi: tuple = _zeros(MAX_ENGINES)
+    egt_degf: tuple = _zeros(MAX_ENGINES)
+    cht_degf: tuple = _zeros(MAX_ENGINES)
+    mp_osi: tuple = _zeros(MAX_ENGINES)
+    tit: tuple = _zeros(MAX_ENGINES)
+    oil_temp_degf: tuple = _zeros(MAX_ENGINES)
+    oil_px_psi: tuple = _zeros(MAX_ENGINES)
+    num_tanks: int = 0
+    fuel_quantity_gal: tuple = _zeros(MAX_TANKS)
+    num_wheels: int = 0
+    wow: tuple = _zeros(MAX_WHEELS, 0)
+    gear_pos_norm: tuple = _zeros(MAX_WHEELS)
+    gear_steer_norm: tuple = _zeros(MAX_WHEELS)
+    gear_compression_norm: tuple = _zeros(MAX_WHEELS)
+    cur_time_s: int = 0
+    warp_s: int = 0
+    visibility_m: float = 0.0
+    elevator_norm: float = 0.0
+    elevator_trim_tab_norm: float = 0.0
+    left_flap_norm: float = 0.0
+    right_flap_norm: float = 0.0
+    left_aileron_norm: float = 0.0
+    right_aileron_norm: float = 0.0
+    rudder_norm: float = 0.0
+    nose_wheel_norm: float = 0.0
+    speedbrake_norm: float = 0.0
+    spoilers_norm: float = 0.0
+    # v25 only (None in v24 packets)
+    v25_tanks: dict | None = None
+
+
+_FDM_NAMES = tuple(name for name, _, _ in FDM_V24_LAYOUT)
+assert _FDM_NAMES == tuple(f.name for f in dc_fields(FdmPacket))[:-1]
+
+
+class Sanitiser:
+    """Makes a value list safe to send and counts what it had to change."""
+
+    def __init__(self) -> None:
+        self.count = 0
+
+    def floats(self, values):
+        """NaN/inf -> 0.0, finite values beyond float32 -> +-FLT_MAX; ints are left alone."""
+        out = []
+        for v in values:
+            if isinstance(v, float):
+                if v != v or v in (math.inf, -math.inf):
+                    v = 0.0
+                    self.count += 1
+                elif v > FLT_MAX or v < -FLT_MAX:
+                    v = math.copysign(FLT_MAX, v)
+                    self.count += 1
+            out.append(v)
+        return out
+
+
+def _clamp_count(n, top: int) -> int:
+    n = int(n)
+    return 0 if n < 0 else top if n > top else n
+
+
+def pack_fdm(pkt: FdmPacket, sanitiser: Sanitiser | None = None) -> bytes:
+    """Encode a v24 packet (408 bytes). Counts are clamped to FlightGear's array sizes, integer
+    fields are clamped to their ranges, and non-finite floats are replaced (counted in `sanitiser`)."""
+    pkt_counts = (_clamp_count(pkt.num_engines, MAX_ENGINES), _clamp_count(pkt.num_tanks, MAX_TANKS),
+                  _clamp_count(pkt.num_wheels, MAX_WHEELS))
+    values: list = []
+    for name, code, n in FDM_V24_LAYOUT:
+        v = getattr(pkt, name)
+        if name == "version":
+            v = FDM_VERSION
+        elif name == "num_engines":
+            v = pkt_counts[0]
+        elif name == "num_tanks":
+            v = pkt_counts[1]
+        elif name == "num_wheels":
+            v = pkt_counts[2]
+        if n == 1:
+            values.append(_coerce(v, code))
+        else:
+            vs = tuple(v)
+            if len(vs) != n:
+                raise ValueError(f"FdmPacket.{name} needs {n} values, got {len(vs)}")
+            values.extend(_coerce(x, code) for x in vs)
+    san = sanitiser if sanitiser is not None else Sanitiser()
+    return FDM_V24.pack(*san.floats(values))
+
+
+def _coerce(v, code):
+    if code == "I":
+        return min(max(int(v), 0), 0xFFFFFFFF)
+    if code == "i":
+        return min(max(int(v), -0x80000000), 0x7FFFFFFF)
+    return float(v)
+
+
+def decode_fdm(data: bytes) -> FdmPacket:
+    """Decode a v24 (408 bytes) or v25 (552 bytes) FGNetFDM datagram; PacketError otherwise."""
+    if len(data) == FDM_V24.size:
+        layout, st, want = FDM_V24_LAYOUT, FDM_V24, FDM_VERSION
+    elif len(data) == FDM_V25.size:
+        layout, st, want = FDM_V25_LAYOUT, FDM_V25, FDM_VERSION_V25
+    else:
+        raise PacketError(f"FGNetFDM datagram of {len(data)} bytes (expected 408 for v24 or 552 for v25)")
+    d = _split(layout, st.unpack(data))
+    if d["version"] != want:
+        raise PacketError(f"FGNetFDM version {d['version']} in a {len(data)}-byte packet (expected {want})")
+    tanks = {name: d.pop(name) for name, _, _ in _FDM_V25_TANKS} if want == FDM_VERSION_V25 else None
+    return FdmPacket(**d, v25_tanks=tanks)
+
+
+# --- the hot path: one Frame -> bytes ------------------------------------------------------------
+
+_Z4 = (0.0,) * 4
+_Z3 = (0.0,) * 3
+_ENGINE_REST = (0.0,) * (4 * 8)      # fuel_flow .. oil_px: 8 arrays of 4, unknown for our vehicles
+
+
+def encode_frame(frame, longitude_rad: float, latitude_rad: float, altitude_m: float,
+                 sanitiser: Sanitiser, unix_time_s: int = 0, agl_m: float = AGL_UNKNOWN_M) -> bytes:
+    """A v24 packet for a tpvrt Frame (SI) at a geodetic position (WGS-84, radians, metres).
+
+    Airspeed is sent as calibrated airspeed (the Frame's airspeed is true airspeed; the two agree
+    near sea level, where the scenes are). Rotor rpm is engine 0's rpm (running when turning),
+    wheels are the Frame's ground-contact points (first three), gear fixed down. Controls drive
+    the surface positions: elevator = longitudinal cyclic, ailerons = lateral, rudder = pedals.
+    """
+    f = frame
+    rpm = f.rotor_rpm
+    n_eng = 1 if rpm > 0.0 else 0
+    wow = f.wow
+    n_wheels = len(wow)
+    if n_wheels >= 3:
+        n_wheels = 3
+        w0, w1, w2 = int(wow[0]), int(wow[1]), int(wow[2])
+    else:
+        w0 = int(wow[0]) if n_wheels > 0 else 0
+        w1 = int(wow[1]) if n_wheels > 1 else 0
+        w2 = 0
+    gear = (1.0, 1.0, 1.0)[:n_wheels] + (0.0, 0.0, 0.0)[n_wheels:]
+    lat_norm = f.lat_norm
+    live = (longitude_rad, latitude_rad, altitude_m, agl_m,
+            f.phi_rad, f.theta_rad, f.psi_rad, f.alpha_rad, f.beta_rad,
+            f.phidot_radps, f.thetadot_radps, f.psidot_radps,
+            f.airspeed_mps * MPS_KT, f.climb_rate_mps * M_FT,
+            f.vn_mps * M_FT, f.ve_mps * M_FT, f.vd_mps * M_FT,
+            f.u_mps * M_FT, f.v_mps * M_FT, f.w_mps * M_FT,
+            f.ax_pilot_mps2 * M_FT, f.ay_pilot_mps2 * M_FT, f.az_pilot_mps2 * M_FT,
+            0.0, f.beta_rad * RAD_DEG,
+            n_eng, 2 if n_eng else 0, 0, 0, 0, float(rpm), 0.0, 0.0, 0.0)
+    tail = (f.lon_norm, 0.0, 0.0, 0.0, lat_norm, -lat_norm, f.ped_norm, 0.0, 0.0, 0.0)
+    try:
+        total = sum(live[:25]) + rpm + sum(tail)
+        if total - total == 0.0:          # false for NaN and +-inf anywhere in the sum
+            return FDM_V24.pack(FDM_VERSION, 0, *live, *_ENGINE_REST, 0, *_Z4,
+                                n_wheels, w0, w1, w2, *gear, *_Z3, *_Z3,
+                                unix_time_s & 0xFFFFFFFF, 0, 0.0, *tail)
+    except (OverflowError, struct.error, TypeError):
+        pass
+    # slow path: something non-finite or out of float32 range; replace and count it
+    live, tail = sanitiser.floats(live), sanitiser.floats(tail)
+    return FDM_V24.pack(FDM_VERSION, 0, *live, *_ENGINE_REST, 0, *_Z4,
+                        n_wheels, w0, w1, w2, *gear, *_Z3, *_Z3,
+                        unix_time_s & 0xFFFFFFFF, 0, 0.0, *tail)
+
+
+# --- FGNetCtrls ----------------------------------------------------------------------------------
+
+@dataclass
+class CtrlsPacket:
+    """One FGNetCtrls v27 packet as FlightGear sends it (--native-ctrls=socket,out,...).
+
+    All fields of net_ctrls.hxx by name in `values`; the ones tpvrt may use are attributes.
+    comm/nav fields can hold garbage in packets FlightGear sends.
+    """
+    version: int
+    aileron: float
+    elevator: float
+    rudder: float
+    throttle: tuple
+    wind_speed_kt: float
+    wind_dir_deg: float
+    turbulence_norm: float
+    temp_c: float
+    press_inhg: float
+    hground_m: float
+    freeze: int
+    values: dict
+
+
+def decode_ctrls(data: bytes) -> CtrlsPacket:
+    """Decode an FGNetCtrls v27 datagram (744 bytes); PacketError for a wrong length or version."""
+    if len(data) != CTRLS_V27.size:
+        raise PacketError(f"FGNetCtrls datagram of {len(data)} bytes (expected {CTRLS_V27.size} for v27)")
+    d = _split(_CTRLS_LAYOUT, CTRLS_V27.unpack(data))
+    if d["version"] != CTRLS_VERSION:
+        raise PacketError(f"FGNetCtrls version {d['version']} (expected {CTRLS_VERSION})")
+    return CtrlsPacket(d["version"], d["aileron"], d["elevator"], d["rudder"], d["throttle"],
+                       d["wind_speed_kt"], d["wind_dir_deg"], d["turbulence_norm"], d["temp_c"],
+                       d["press_inhg"], d["hground_m"], d["freeze"], d)
+
+
+CTRLS_LAYOUT = _CTRLS_LAYOUT

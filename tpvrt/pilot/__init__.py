@@ -1,0 +1,1 @@
+"""Pilot block (seed section V): decision-making and the nested-loop controller."""

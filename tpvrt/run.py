@@ -1,0 +1,216 @@
+"""One run: load scene/vehicle/pilot, fly the closed loop, feed the sinks, write the run folder.
+
+The run folder (see README "Run output"): timeseries.csv (recorder), summary.json, PNG plots,
+plus whatever the sinks write (recording.rrd). It is written on every way out: completed,
+timeout, crashed, diverged, Ctrl-C (exit 130) or SIGTERM (exit 143).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import signal
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from datetime import datetime
+from pathlib import Path
+from typing import Any, Callable
+
+from . import __version__
+from .pilot.params import load_pilot
+from .plots import phase_plane, time_histories
+from .recorder import Recorder, read_columns
+from .sim import Simulation
+from .sinks.base import RunInfo, Sink
+from .task.scene import load_scene
+from .task.standards import evaluate
+from .vehicle.vehicle import load_vehicle
+
+EXIT_CODES = {"completed": 0, "timeout": 0, "crashed": 0, "diverged": 0,
+              "interrupted": 130, "terminated": 143}
+
+
+@dataclass
+class RunOptions:
+    scene: str
+    vehicle: str | None = None
+    pilot: str | None = None
+    out: Path | None = None
+    duration_s: float | None = None
+    seed: int = 0
+    plots: bool = True
+    echo: Callable[[str], None] | None = print
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class RunResult:
+    out_dir: Path
+    summary: dict
+    exit_code: int
+
+
+class _SignalStop:
+    """SIGINT/SIGTERM set a flag that the loop checks at frame boundaries."""
+
+    def __init__(self):
+        self.signum: int | None = None
+        self._old = {}
+
+    def __enter__(self):
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            try:
+                self._old[sig] = signal.signal(sig, self._handle)
+            except ValueError:      # not the main thread: leave signals alone
+                pass
+        return self
+
+    def _handle(self, signum, _frame):
+        self.signum = signum
+
+    def __exit__(self, *exc):
+        for sig, old in self._old.items():
+            signal.signal(sig, old)
+
+
+def default_out_dir(scene_name: str) -> Path:
+    return Path("runs") / f"{scene_name}-{datetime.now().strftime('%Y%m%d-%H%M%S')}"
+
+
+def prepare(opts: RunOptions) -> tuple[Simulation, RunInfo]:
+    """Load everything and build the simulation (errors here are ConfigErrors: nothing written)."""
+    scene = load_scene(opts.scene)
+    vehicle = load_vehicle(opts.vehicle or scene.vehicle)
+    pilot = load_pilot(opts.pilot or scene.pilot)
+    sim = Simulation(scene, vehicle, pilot, seed=opts.seed, time_limit_s=opts.duration_s)
+    out = Path(opts.out) if opts.out else default_out_dir(scene.name)
+    info = RunInfo(scene.name, scene.kind, scene.reference, vehicle.name, pilot.name, out,
+                   scene=scene, vehicle=vehicle, physics_rate_hz=scene.physics_rate_hz)
+    return sim, info
+
+
+def fly(sim: Simulation, info: RunInfo, sinks: list[Sink], opts: RunOptions,
+        pacer=None, on_frame: Callable[[Simulation], None] | None = None) -> RunResult:
+    """Run the loop to the end with `sinks` (the recorder first), then write the summary."""
+    echo = opts.echo or (lambda s: None)
+    out = Path(info.out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rate = sim.scene.physics_rate_hz
+    dividers = [max(1, round(rate / s.rate_hz)) if s.rate_hz else 1 for s in sinks]
+    opened: list[Sink] = []
+    figures: dict[str, Any] = {}
+    wall0 = time.perf_counter()
+
+    def log_transition(tr, s):
+        seg = s.scene.segments
+        if tr.to_index is None:
+            text = f"segment {tr.from_index + 1} '{seg[tr.from_index].name}' done: {tr.reason}; task complete"
+        else:
+            text = f"segment {tr.to_index + 1} '{seg[tr.to_index].name}' <- {tr.reason}"
+        echo(f"t = {tr.time_s:7.2f} s  {text}")
+        for sink in opened:
+            sink.event(tr.time_s, text)
+
+    sim.on_transition.append(log_transition)
+    stop = _SignalStop()
+    try:
+        with stop:
+            for sink in sinks:
+                sink.open(info)
+                opened.append(sink)
+            echo(f"t = {0.0:7.2f} s  segment 1 '{sim.scene.segments[0].name}': "
+                 f"{sim.scene.segments[0].description}")
+            frame0 = sim.frame()
+            for sink in opened:
+                sink.write(frame0)
+            for sink in opened:
+                sink.event(0.0, f"segment 1 '{sim.scene.segments[0].name}' begins")
+            while not sim.done:
+                if stop.signum is not None:
+                    break
+                if pacer is not None:
+                    pacer.wait_next()
+                sim.step()
+                n = sim.step_count
+                frame = None
+                for sink, div in zip(opened, dividers):
+                    if n % div == 0 or sim.done:
+                        frame = frame or sim.frame()
+                        sink.write(frame)
+                if on_frame is not None:
+                    on_frame(sim)
+    except KeyboardInterrupt:
+        stop.signum = signal.SIGINT
+    finally:
+        if stop.signum is not None:
+            status = "interrupted" if stop.signum == signal.SIGINT else "terminated"
+            sim.finish("interrupted", "Ctrl-C (SIGINT)" if status == "interrupted" else "SIGTERM")
+            exit_code = EXIT_CODES[status]
+        else:
+            exit_code = EXIT_CODES.get(sim.outcome.status, 1)
+        for sink in opened:
+            try:
+                figures[sink.name] = sink.close()
+            except Exception as exc:     # a failing viewer must not lose the run folder
+                figures[sink.name] = {"error": str(exc)}
+        wall = time.perf_counter() - wall0
+        summary = write_summary(sim, info, opts, figures, wall, pacer)
+    if opts.plots:
+        try:
+            cols = read_columns(out / "timeseries.csv")
+            if len(cols.get("time_s", [])) > 1:
+                title = f"{info.scene_name} | {info.vehicle_name} | {info.pilot_name}"
+                time_histories(cols, out, title)
+                phase_plane(cols, out, title)
+        except Exception as exc:  # plots are a convenience: report, do not fail the run
+            echo(f"plots not written: {exc}")
+    return RunResult(out, summary, exit_code)
+
+
+def write_summary(sim: Simulation, info: RunInfo, opts: RunOptions, figures: dict, wall_s: float,
+                  pacer=None) -> dict:
+    out = Path(info.out_dir)
+    final = sim.frame()
+    cols = {}
+    try:
+        cols = read_columns(out / "timeseries.csv")
+    except (OSError, StopIteration):
+        pass
+    standards = evaluate(sim.scene.standards, cols, sim.vehicle.pilot_station_m,
+                         [s.name for s in sim.scene.segments], sim.outcome.status) if cols else {}
+    summary = {
+        "tpvrt_version": __version__,
+        "scene": info.scene_name, "scene_file": sim.scene.file,
+        "vehicle": info.vehicle_name, "vehicle_model": sim.vehicle.kind,
+        "pilot": info.pilot_name, "seed": sim.seed,
+        "outcome": sim.outcome.status, "reason": sim.outcome.reason,
+        "end_time_s": sim.time_s,
+        "segments": [asdict(s) for s in sim.segments],
+        "segments_expected": [s.name for s in sim.scene.segments],
+        "final_state": {k: getattr(final, k) for k in (
+            "x_m", "y_m", "h_m", "north_m", "east_m", "down_m", "u_mps", "v_mps", "w_mps",
+            "phi_rad", "theta_rad", "psi_rad", "p_radps", "q_radps", "r_radps",
+            "groundspeed_mps", "airspeed_mps")},
+        "standards": standards,
+        "rates_hz": {"physics": sim.scene.physics_rate_hz, "pilot": sim.scene.physics_rate_hz / sim.pilot_divider},
+        "wall_time_s": wall_s,
+        "real_time_factor": sim.time_s / wall_s if wall_s > 0 else None,
+        "sinks": figures,
+    }
+    if pacer is not None:
+        summary["pacing"] = pacer.stats()
+    with open(out / "summary.json", "w") as f:
+        json.dump(_finite(summary), f, indent=2)
+    return summary
+
+
+def _finite(x):
+    """JSON has no inf/NaN: write them as null."""
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if isinstance(x, dict):
+        return {k: _finite(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_finite(v) for v in x]
+    return x

@@ -1,0 +1,244 @@
+"""Scene files: environment (runway or ship), initial condition, task segments, standards.
+
+A scene TOML reads like the seed's task tables (Figs. 7 and 8): an ordered list of `[[segment]]`
+tables, each with a name, a description, a decision (cue, comparison, value with its unit) that
+ends it, and a mode + command for each of the four control axes. Everything is validated on load:
+errors name the file, the table (`segment 3`) and the key. See scenes/*.toml for examples.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .. import paths
+from ..config import Table, load_toml
+from ..frames import SceneReference
+from ..units import UNITS
+from .vocabulary import AXES, COMPARISONS, CUES, MODES
+
+SCENE_KINDS = ("runway", "ship", "open")
+
+
+@dataclass(frozen=True)
+class Decision:
+    cue: str
+    op: str
+    value: float          # SI
+    unit_text: str        # as written, for logs: "airspeed >= 40 kt"
+    unit: str = ""        # the unit the value was written in, and its factor to SI
+    unit_factor: float = 1.0
+    after_s: float = 0.0  # not tested before the segment has run this long
+    for_s: float = 0.0    # the test must hold this long
+
+    def describe(self) -> str:
+        s = self.unit_text
+        if self.after_s:
+            s += f" (after {self.after_s:g} s)"
+        if self.for_s:
+            s += f" for {self.for_s:g} s"
+        return s
+
+
+@dataclass(frozen=True)
+class AxisCommand:
+    mode: str
+    value: float | None   # SI; None = hold the value found at the segment's start
+
+
+@dataclass(frozen=True)
+class Segment:
+    name: str
+    description: str
+    decision: Decision
+    commands: tuple[AxisCommand, AxisCommand, AxisCommand, AxisCommand]  # lon, lat, vert, dir
+
+
+@dataclass(frozen=True)
+class Ship:
+    name: str
+    speed_mps: float
+    length_m: float
+    beam_m: float
+    deck_height_m: float          # flight deck above the waterline
+    spot_from_stern_m: float      # landing spot (task origin) forward of the stern
+    heave_amplitude_m: float = 0.0
+    heave_period_s: float = 7.0
+
+
+@dataclass(frozen=True)
+class CueNoise:
+    std: float                    # SI units of the cue
+    bandwidth_hz: float | None    # None: white (sampled at the pilot rate); else first-order filtered
+
+
+@dataclass
+class Scene:
+    name: str
+    description: str
+    file: str
+    kind: str
+    reference: SceneReference
+    vehicle: str
+    pilot: str
+    time_limit_s: float
+    physics_rate_hz: float
+    pilot_rate_hz: float
+    record_rate_hz: float
+    segments: list[Segment]
+    initial_x_m: float = 0.0
+    initial_y_m: float = 0.0
+    initial_altitude_m: float = 10.0
+    initial_heading_rad: float = 0.0
+    initial_speed_mps: float = 0.0
+    wind_ned_mps: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    target_m: tuple[float, float, float] = (0.0, 0.0, 0.0)   # x, y, h in task axes
+    runway_name: str = ""
+    runway_length_m: float = 0.0
+    runway_width_m: float = 0.0
+    runway_start_x_m: float = 0.0     # x of the runway threshold in task axes
+    ship: Ship | None = None
+    cue_noise: dict[str, CueNoise] = field(default_factory=dict)
+    standards: dict = field(default_factory=dict)
+
+
+def load_scene(name_or_path: str) -> Scene:
+    """Load a scene by name (scenes/NAME.toml) or path; every error names file, table and key."""
+    path = paths.resolve(name_or_path, paths.scenes_dir(), "scene")
+    top = Table(load_toml(path), path, "")
+    st = top.table("scene", required=True, name="scene")
+    env = top.table("environment", required=True, name="environment")
+    kind = env.str("kind", required=True, choices=SCENE_KINDS)
+    ref = SceneReference(env.float("latitude_deg", required=True, min=-90, max=90),
+                         env.float("longitude_deg", required=True, min=-180, max=180),
+                         env.quantity("elevation", "length", 0.0),
+                         env.float("heading_deg", 0.0, min=-360, max=360))
+    scene = Scene(
+        name=st.str("name", path.stem), description=st.str("description", ""), file=str(path),
+        kind=kind, reference=ref, vehicle=st.str("vehicle", required=True),
+        pilot=st.str("pilot", required=True),
+        time_limit_s=st.quantity("time_limit", "time", required=True),
+        physics_rate_hz=st.float("physics_rate_hz", 100.0, min=10.0, max=2000.0),
+        pilot_rate_hz=st.float("pilot_rate_hz", 50.0, min=1.0, max=2000.0),
+        record_rate_hz=st.float("record_rate_hz", 20.0, min=1.0, max=2000.0),
+        segments=[])
+    st.done()
+    if kind == "runway":
+        scene.runway_name = env.str("name", "runway")
+        scene.runway_length_m = env.quantity("length", "length", required=True)
+        scene.runway_width_m = env.quantity("width", "length", required=True)
+        scene.runway_start_x_m = env.quantity("threshold_x", "length", 0.0)
+    elif kind == "ship":
+        sh = env.table("ship", required=True)
+        scene.ship = Ship(sh.str("name", "ship"), sh.quantity("speed", "speed", 0.0),
+                          sh.quantity("length", "length", required=True),
+                          sh.quantity("beam", "length", required=True),
+                          sh.quantity("deck_height", "length", required=True),
+                          sh.quantity("spot_from_stern", "length", required=True),
+                          sh.quantity("heave_amplitude", "length", 0.0),
+                          sh.quantity("heave_period", "time", 7.0))
+        sh.done()
+    else:
+        env.str("name", "")
+    wind = env.table("wind")
+    if wind is not None:
+        speed = wind.quantity("speed", "speed", 0.0)
+        frm = wind.quantity("from", "angle", 0.0)     # direction the wind blows from, true
+        wind.done()
+        scene.wind_ned_mps = (-speed * math.cos(frm), -speed * math.sin(frm), 0.0)
+    env.done()
+
+    ic = top.table("initial", name="initial")
+    if ic is not None:
+        scene.initial_x_m = ic.quantity("x", "length", 0.0)
+        scene.initial_y_m = ic.quantity("y", "length", 0.0)
+        scene.initial_altitude_m = ic.quantity("altitude", "length", 10.0)
+        scene.initial_heading_rad = ic.quantity("heading", "angle", 0.0)
+        scene.initial_speed_mps = ic.quantity("speed", "speed", 0.0)
+        ic.done()
+    tg = top.table("target", name="target")
+    if tg is not None:
+        scene.target_m = (tg.quantity("x", "length", 0.0), tg.quantity("y", "length", 0.0),
+                          tg.quantity("h", "length", 0.0))
+        tg.done()
+
+    noise = top.table("cue_noise", name="cue_noise")
+    if noise is not None:
+        for cue in list(noise.data):
+            if cue not in CUES:
+                raise noise.error(cue, f"unknown cue; known: {', '.join(CUES)}")
+            nt = noise.table(cue)
+            scene.cue_noise[cue] = CueNoise(nt.quantity("std", CUES[cue][0], required=True),
+                                            nt.float("bandwidth_hz", None, min=1e-3))
+            nt.done()
+        noise.done()
+
+    std = top.table("standards", name="standards")
+    if std is not None:
+        scene.standards = _read_standards(std)
+
+    for seg in top.tables("segment", required=True, label="segment"):
+        scene.segments.append(_read_segment(seg))
+    top.done()
+    return scene
+
+
+def _read_segment(t: Table) -> Segment:
+    name = t.str("name", required=True)
+    desc = t.str("description", "")
+    dt = t.table("decision", required=True, name=f"{t.name}.decision")
+    cue = dt.str("cue", required=True)
+    if cue not in CUES:
+        raise dt.error("cue", f"unknown cue {cue!r}; known: {', '.join(CUES)}")
+    op = dt.str("op", required=True, choices=COMPARISONS)
+    kind = CUES[cue][0]
+    value = dt.quantity("value", kind, required=True)
+    unit_key = next(k for k in dt.data if k.startswith("value_"))
+    text = f"{cue} {op} {dt.data[unit_key]:g} {unit_key[6:]}"
+    unit = unit_key[6:]
+    decision = Decision(cue, op, value, text, unit, UNITS[kind][unit],
+                        dt.float("after_s", 0.0, min=0.0), dt.float("for_s", 0.0, min=0.0))
+    dt.done()
+    cmds = []
+    for axis in AXES:
+        at = t.table(axis, required=True, name=f"{t.name}.{axis}")
+        mode = at.str("mode", required=True, choices=tuple(MODES[axis]))
+        hold = at.bool("hold", False)
+        value = at.quantity("value", MODES[axis][mode], required=not hold)
+        if hold and value is not None:
+            raise at.error("hold", "give either hold = true or a value, not both")
+        at.done()
+        cmds.append(AxisCommand(mode, None if hold else value))
+    t.done()
+    return Segment(name, desc, decision, tuple(cmds))
+
+
+def _read_standards(t: Table) -> dict:
+    """Performance standards as data (ADS-33E-style): numbers with units, converted to SI."""
+    out: dict = {"kind": t.str("kind", required=True, choices=("depart_abort", "stationkeeping"))}
+    for stem, kind in (("endpoint_x", "length"), ("cockpit_within", "length"),
+                       ("groundspeed_min", "speed"), ("groundspeed_max", "speed"),
+                       ("altitude_tolerance", "length"), ("heading_tolerance", "angle"),
+                       ("position_tolerance", "length"), ("settle_within", "time"),
+                       ("lateral_tolerance", "length")):
+        v = t.quantity(stem, kind)
+        if v is not None:
+            out[stem] = v
+    t.done()
+    return out
+
+
+def list_scenes() -> list[tuple[str, str]]:
+    """(name, description) of every scene under scenes/."""
+    out = []
+    for name in paths.list_names(paths.scenes_dir()):
+        try:
+            out.append((name, load_scene(name).description))
+        except Exception as exc:  # a broken file is listed, not fatal
+            out.append((name, f"(cannot load: {exc})"))
+    return out
+
+
+def scene_path(name_or_path: str) -> Path:
+    return paths.resolve(name_or_path, paths.scenes_dir(), "scene")

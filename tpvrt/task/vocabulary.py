@@ -1,0 +1,52 @@
+"""The words a task file may use: cues (with their quantity kind), axis modes, comparisons.
+
+Each cue maps to a field of `Cues` (cues.py); its kind says which unit suffixes a decision value
+may carry (`value_kt` for airspeed, `value_s` for time, ...).
+"""
+
+# cue name -> (quantity kind, Cues attribute, description)
+CUES: dict[str, tuple[str, str, str]] = {
+    "time": ("time", "time_s", "simulated time since the start"),
+    "elapsed": ("time", "elapsed_s", "time since the active segment began"),
+    "airspeed": ("speed", "airspeed_mps", "true airspeed"),
+    "groundspeed": ("speed", "groundspeed_mps", "horizontal speed over the ground (or deck)"),
+    "x": ("length", "x_m", "task-axis x position (along runway/course; ship-relative on ships)"),
+    "y": ("length", "y_m", "task-axis y position (right of the runway/course)"),
+    "altitude": ("length", "altitude_m", "wheel/skid height above the ground (or deck)"),
+    "height": ("length", "h_m", "CG height above the ground (or deck)"),
+    "x_velocity": ("speed", "vx_mps", "task-axis x velocity (ship-relative on ships)"),
+    "y_velocity": ("speed", "vy_mps", "task-axis y velocity"),
+    "climb_rate": ("speed", "climb_mps", "rate of climb"),
+    "pitch": ("angle", "theta_rad", "pitch attitude"),
+    "roll": ("angle", "phi_rad", "roll attitude"),
+    "heading": ("angle", "heading_rad", "heading relative to the task x axis"),
+    "yaw_rate": ("angular_rate", "r_radps", "body yaw rate"),
+    "control_activity": ("activity", "control_activity_norm_per_s",
+                         "filtered RMS of the four control rates (norm/s, 1 s time constant)"),
+    "position_error": ("length", "position_error_m",
+                       "horizontal distance to the commanded position (position modes only)"),
+    "heading_error": ("angle", "heading_error_rad", "|commanded - actual heading| (heading mode)"),
+    "altitude_error": ("length", "altitude_error_m", "|commanded - actual altitude| (altitude mode)"),
+    "range": ("length", "range_m", "horizontal distance from the cockpit to the scene target point"),
+    "perceived_range": ("length", "perceived_range_m", "slant range from the pilot's eye to the target"),
+    "range_rate": ("speed", "range_rate_mps", "rate of change of range (negative closing)"),
+    "tau": ("time", "tau_s", "Padfield's tau: range / closure rate (inf when not closing)"),
+    "glideslope": ("angle", "glideslope_rad", "elevation angle of the eye above the target"),
+    "lineup": ("angle", "lineup_rad", "azimuth of the aircraft off the task x axis seen from the target"),
+    "flight_path": ("angle", "flight_path_rad", "flight path angle (climb positive)"),
+    "wow": ("ratio", "wow_count", "number of contact points carrying load"),
+    "on_ground": ("ratio", "on_ground", "1 when any contact point carries load, else 0"),
+    "at_rest": ("ratio", "at_rest", "1 when on the ground and groundspeed < 0.1 m/s"),
+}
+
+AXES = ("longitudinal", "lateral", "vertical", "directional")
+
+# axis -> {mode: quantity kind of its command value}
+MODES: dict[str, dict[str, str]] = {
+    "longitudinal": {"x_position": "length", "x_velocity": "speed", "pitch_attitude": "angle"},
+    "lateral": {"y_position": "length", "y_velocity": "speed", "roll_attitude": "angle"},
+    "vertical": {"altitude": "length", "climb_rate": "speed"},
+    "directional": {"heading": "angle", "yaw_rate": "angular_rate"},
+}
+
+COMPARISONS = (">=", "<=", ">", "<")

@@ -1,0 +1,415 @@
+"""Nonlinear minimum-complexity helicopter (Heffley & Mnich, NASA CR-177476, 1988), kind "heffley".
+
+Components, each a few analytic equations, all in SI inside (the data file may be in English units,
+converted once at load):
+- main rotor: blade-element thrust with uniform momentum inflow, solved by Newton iteration (the
+  induced velocity does not depend on density, only on blade pitch and rotor-relative velocity);
+  tip-path-plane flapping a1 (aft +), b1 (right +) **quasi-steady**: the steady state of Heffley's
+  first-order TPP equations (a1' = -q - w_in B - w_off A, b1' = -p - w_in A + w_off B), solved as a
+  2x2 linear system each evaluation. TPP lag (~1/16 s for the A109) is therefore neglected. The
+  dihedral derivatives depend on C_T, so thrust and flapping are iterated together a fixed number
+  of passes (a fixed count keeps the model a smooth, pure function: trim and central differences
+  see no iteration noise).
+- rotor power = T (v_i - w_r) + profile; T (v_i - w_r) is induced + climb + propulsive (parasite)
+  power in one term, so the fuselage drag is not counted twice. Rotor speed is constant; the main
+  rotor torque P/Omega acts as yaw moment (rotor turning anticlockwise seen from above, as in
+  Heffley's sign convention; the tail rotor thrust points right).
+- tail rotor: the same thrust/inflow balance with the tail-rotor hub velocity.
+- fuselage: flat-plate drags with the rotor downwash on the vertical velocity.
+- horizontal and vertical tail: linear lift below |w| = 0.3|u|, "stalled" flat plate above, joined
+  continuously (Heffley's law has a jump there; a jump breaks trim and numerical derivatives); the
+  horizontal tail sees the main-rotor wake by Heffley's triangular wake-skew law.
+- every component's air velocity is the rigid-body velocity at its own position, wind removed.
+
+Actuators (FCS names, in this order, all in degrees of blade pitch):
+  collective       theta_0 at the root (twist adds theta_t along the blade)
+  lon_cyclic       B1 in Heffley's sign: + tilts the disc forward (nose down); steady a1 = -B1
+  lat_cyclic       A1: + tilts the disc right (roll right)
+  tail_collective  + = more tail-rotor thrust to the right (nose left)
+Ports: forces_moments(state, actuators_deg, air) -> body X, Y, Z (N), L, M, N (N m) about the CG,
+gravity excluded; extra_outputs -> thrust, inflow, flapping, power and torque.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..config import Table
+from ..units import DEG_RAD, FT_M, HP_W, KT_MPS
+from .base import AirData, MassProperties, register_model
+
+IN_M = 0.0254
+SLUGFT2_KGM2 = 14.593903 * FT_M ** 2
+ACTUATORS = ("collective", "lon_cyclic", "lat_cyclic", "tail_collective")
+OUTPUT_NAMES = ("thrust_n", "induced_velocity_mps", "a1_rad", "b1_rad", "ct", "power_main_w",
+                "torque_main_nm", "tail_thrust_n", "tail_induced_velocity_mps", "power_tail_w",
+                "power_total_w", "rotor_rpm", "inflow_ratio")
+
+
+@dataclass(frozen=True)
+class Rotor:
+    """One rotor's geometry (SI, body axes from the CG) and derived blade-element constants."""
+    x_m: float
+    y_m: float
+    z_m: float
+    radius_m: float
+    omega_radps: float
+    lift_slope: float
+    blades: int
+    chord_m: float
+    twist_rad: float
+    cd0: float
+
+    @property
+    def tip_speed_mps(self) -> float:
+        return self.omega_radps * self.radius_m
+
+    @property
+    def area_m2(self) -> float:
+        return math.pi * self.radius_m ** 2
+
+    @property
+    def solidity(self) -> float:
+        return self.blades * self.chord_m / (math.pi * self.radius_m)
+
+    @property
+    def thrust_slope(self) -> float:
+        """T = rho * thrust_slope * (w_b - v_i): Omega R a b c R / 4 (m^3/s... per unit density)."""
+        return self.tip_speed_mps * self.lift_slope * self.blades * self.chord_m * self.radius_m / 4.0
+
+    @property
+    def profile_power_per_rho(self) -> float:
+        """(1/2)(Cd0 R b c / 4) Omega R: times rho ((Omega R)^2 + 4.6 mu^2) gives profile power."""
+        return 0.5 * self.cd0 * self.radius_m * self.blades * self.chord_m / 4.0 * self.tip_speed_mps
+
+
+@dataclass(frozen=True)
+class Surface:
+    """A lifting surface (tail): position and flat-plate areas (m^2), Heffley's ZUU/ZUW/ZMAX."""
+    x_m: float
+    y_m: float
+    z_m: float
+    profile_m2: float     # ZUU or YUU: force per (rho/2) u|u|
+    lift_m2: float        # ZUW or YUV: force per (rho/2) |u| w (the lift-curve term)
+    stall_m2: float       # ZMAX or YMAX: force per (rho/2) |V| w once stalled
+
+
+def _inflow(slope: float, area_m2: float, w_b: float, w_r: float, mu2: float, vi: float,
+            iterations: int) -> float:
+    """Induced velocity v_i solving 2 A v_i sqrt(mu^2 + (w_r - v_i)^2) = slope (w_b - v_i), Newton.
+
+    The derivative is floored at half the blade-element slope, so a vortex-ring-like case (where the
+    momentum side is not monotonic) degrades to a damped fixed-point step instead of diverging.
+    """
+    two_a = 2.0 * area_m2
+    for _ in range(iterations):
+        d = w_r - vi
+        s = math.sqrt(mu2 + d * d + 1e-6)
+        g = two_a * vi * s - slope * (w_b - vi)
+        dg = two_a * (s + vi * (vi - w_r) / s) + slope
+        if dg < 0.5 * slope:
+            dg = 0.5 * slope
+        vi -= g / dg
+    return vi
+
+
+def _inflow_start(slope: float, area_m2: float, w_b: float, mu2: float) -> float:
+    """A first guess for v_i: the smaller of the hover root and Glauert's high-speed value."""
+    sign = 1.0 if w_b >= 0.0 else -1.0
+    wb = abs(w_b)
+    two_a = 2.0 * area_m2
+    hover = (-slope + math.sqrt(slope * slope + 4.0 * two_a * slope * wb)) / (2.0 * two_a)
+    glauert = slope * wb / (two_a * math.sqrt(mu2) + slope) if mu2 > 0.0 else hover
+    return sign * (hover if hover < glauert else glauert)
+
+
+def _surface_force(s: Surface, rho: float, u: float, w: float, vtot: float) -> float:
+    """Normal force of a tail surface (N, along the body axis of w): linear lift, then stall.
+
+    Below |w| = 0.3 |u| the lift is (rho/2) lift_m2 |u| w; above, it is held at its value at the
+    stall boundary until the stalled flat-plate (rho/2) stall_m2 |V| w exceeds it (continuous).
+    """
+    au = abs(u)
+    aw = abs(w)
+    lim = 0.3 * au
+    circ = abs(s.lift_m2) * au * (aw if aw < lim else lim)
+    stall = abs(s.stall_m2) * vtot * aw
+    mag = circ if circ > stall else stall
+    sign_lift = -1.0 if (s.lift_m2 if s.lift_m2 != 0.0 else s.stall_m2) < 0.0 else 1.0
+    normal = mag * (sign_lift if w >= 0.0 else -sign_lift)
+    return 0.5 * rho * (s.profile_m2 * au * u + normal)
+
+
+class HeffleyHelicopter:
+    """Ports: in = state (state.py), actuators (deg, see ACTUATORS), air; out = body forces and
+    moments about the CG (N, N m), gravity excluded."""
+
+    actuator_names = ACTUATORS
+
+    def __init__(self, main: Rotor, tail: Rotor, shaft_tilt_rad: float, hinge_offset_m: float,
+                 blade_inertia_kgm2: float, pitch_flap_k1: float, fuselage: tuple[float, ...],
+                 htail: Surface, vtail: Surface, accessory_power_w: float,
+                 wake_transition_mps: float, fin_in_tail_wake: float = 1.0,
+                 passes: int = 3, newton_iterations: int = 3):
+        self.main, self.tail = main, tail
+        self.shaft_tilt_rad = shaft_tilt_rad
+        self.hinge_offset_m = hinge_offset_m
+        self.blade_inertia_kgm2 = blade_inertia_kgm2
+        self.k1 = pitch_flap_k1
+        self.fus = fuselage          # (x, y, z, XUU, YVV, ZWW) SI
+        self.htail, self.vtail = htail, vtail
+        self.accessory_power_w = accessory_power_w
+        self.wake_transition_mps = wake_transition_mps
+        self.fin_in_tail_wake = fin_in_tail_wake
+        self.passes, self.newton_iterations = passes, newton_iterations
+        om, r, e = main.omega_radps, main.radius_m, hinge_offset_m
+        # Lock-number term gamma Omega / 16 per unit density
+        self._gom16_per_rho = (main.lift_slope * main.chord_m * r ** 4 / blade_inertia_kgm2
+                               * om / 16.0 * (1.0 + 8.0 * e / (3.0 * r)))
+        # flapping (hub) stiffness, N m per rad of TPP tilt
+        self.flap_stiffness_nm = main.blades / 2.0 * 1.5 * blade_inertia_kgm2 * e / r * om * om
+        self._rho_key = None
+        self._flap = (0.0, 0.0, 0.0)
+
+    def flapping_constants(self, rho: float) -> tuple[float, float, float]:
+        """(Kc, omega_in, omega_off) for air density rho: cross-coupling and TPP rates (rad/s)."""
+        if rho != self._rho_key:
+            om = self.main.omega_radps
+            gom16 = rho * self._gom16_per_rho
+            kc = 0.75 * om * self.hinge_offset_m / self.main.radius_m / gom16 + self.k1
+            w_off = om / (1.0 + (om / gom16) ** 2)
+            w_in = w_off * om / gom16
+            self._rho_key, self._flap = rho, (kc, w_in, w_off)
+        return self._flap
+
+    def lock_number(self, rho: float) -> float:
+        m = self.main
+        return rho * m.lift_slope * m.chord_m * m.radius_m ** 4 / self.blade_inertia_kgm2
+
+    # -- the hot path -------------------------------------------------------------------------
+    def _evaluate(self, s, act, air: AirData):
+        u, v, w = s[3], s[4], s[5]
+        wn, we, wd = air.wind_ned_mps
+        if wn or we or wd:
+            q0, q1, q2, q3 = s[6], s[7], s[8], s[9]
+            u -= (q0*q0 + q1*q1 - q2*q2 - q3*q3) * wn + 2*(q1*q2 + q0*q3) * we + 2*(q1*q3 - q0*q2) * wd
+            v -= 2*(q1*q2 - q0*q3) * wn + (q0*q0 - q1*q1 + q2*q2 - q3*q3) * we + 2*(q2*q3 + q0*q1) * wd
+            w -= 2*(q1*q3 + q0*q2) * wn + 2*(q2*q3 - q0*q1) * we + (q0*q0 - q1*q1 - q2*q2 + q3*q3) * wd
+        p, q, r = s[10], s[11], s[12]
+        rho = air.rho_kgpm3
+        th0 = act[0] * DEG_RAD
+        lon = act[1] * DEG_RAD
+        lat = act[2] * DEG_RAD
+        thtr = act[3] * DEG_RAD
+
+        # ---- main rotor: thrust, inflow and quasi-steady flapping, iterated together
+        mr = self.main
+        xh, yh, zh = mr.x_m, mr.y_m, mr.z_m
+        uh = u + q * zh - r * yh
+        vh = v + r * xh - p * zh
+        wh = w + p * yh - q * xh
+        mu2 = uh * uh + vh * vh
+        vt = mr.tip_speed_mps
+        slope = mr.thrust_slope
+        area = mr.area_m2
+        pitch = (2.0 / 3.0) * vt * (th0 + 0.75 * mr.twist_rad) + mu2 / vt * (th0 + 0.5 * mr.twist_rad)
+        kc, w_in, w_off = self.flapping_constants(rho)
+        det = w_in * w_in + w_off * w_off
+        bsum = (-w_in * q + w_off * p) / det      # steady-state a1' = b1' = 0 of the TPP equations
+        asum = (-w_off * q - w_in * p) / det
+        tvt = self.wake_transition_mps
+        wake = 0.5 * (1.0 + math.tanh((abs(uh) - tvt) / (0.2 * tvt)))
+        ct_scale = 1.0 / (rho * area * vt * vt)
+        a_sigma = mr.lift_slope * mr.solidity
+        its = self.shaft_tilt_rad
+        a1 = b1 = 0.0
+        vi = None
+        thrust = 0.0
+        w_r = wh - its * uh
+        for k in range(self.passes + 1):
+            w_b = w_r + pitch
+            if vi is None:
+                vi = _inflow_start(slope, area, w_b, mu2)
+                vi = _inflow(slope, area, w_b, w_r, mu2, vi, self.newton_iterations + 2)
+            else:
+                vi = _inflow(slope, area, w_b, w_r, mu2, vi, self.newton_iterations)
+            thrust = rho * slope * (w_b - vi)
+            if k == self.passes:
+                break
+            ct = thrust * ct_scale
+            if ct < 0.0:
+                ct = 0.0
+            db1dv = 2.0 / vt * (8.0 * ct / a_sigma + math.sqrt(0.5 * ct))
+            du = -db1dv * uh * (1.0 + 2.0 * wake)
+            dv = db1dv * vh * (1.0 + wake)
+            # a1 - Kc b1 = bsum - lon - du ;  Kc a1 + b1 = asum + lat - dv
+            c1 = bsum - lon - du
+            c2 = asum + lat - dv
+            a1 = (c1 + kc * c2) / (1.0 + kc * kc)
+            b1 = (c2 - kc * c1) / (1.0 + kc * kc)
+            w_r = wh + (a1 - its) * uh - b1 * vh
+        tilt = a1 - its
+        fx = -thrust * tilt
+        fy = thrust * b1
+        fz = -thrust
+        p_main = thrust * (vi - w_r) + rho * mr.profile_power_per_rho * (vt * vt + 4.6 * mu2)
+        q_main = p_main / mr.omega_radps
+        kst = self.flap_stiffness_nm
+        ml = yh * fz - zh * fy + kst * b1
+        mm = zh * fx - xh * fz + kst * a1
+        mn = xh * fy - yh * fx + q_main
+
+        # ---- tail rotor (thrust along +y)
+        tr = self.tail
+        xt, yt, zt = tr.x_m, tr.y_m, tr.z_m
+        ut = u + q * zt - r * yt
+        vtl = v + r * xt - p * zt
+        wt = w + p * yt - q * xt
+        mu2t = ut * ut + wt * wt
+        vtt = tr.tip_speed_mps
+        slope_t = tr.thrust_slope
+        area_t = tr.area_m2
+        v_r = -vtl
+        w_bt = v_r + (2.0 / 3.0) * vtt * (thtr + 0.75 * tr.twist_rad) + mu2t / vtt * (thtr + 0.5 * tr.twist_rad)
+        vit = _inflow_start(slope_t, area_t, w_bt, mu2t)
+        vit = _inflow(slope_t, area_t, w_bt, v_r, mu2t, vit, self.newton_iterations + 2)
+        t_tail = rho * slope_t * (w_bt - vit)
+        p_tail = t_tail * (vit - v_r) + rho * tr.profile_power_per_rho * (vtt * vtt + 4.6 * mu2t)
+        fy += t_tail
+        ml -= zt * t_tail
+        mn += xt * t_tail
+
+        # ---- fuselage: flat-plate drags, rotor downwash on the vertical velocity
+        xf, yf, zf, xuu, yvv, zww = self.fus
+        uf = u + q * zf - r * yf
+        vf = v + r * xf - p * zf
+        wf = w + p * yf - q * xf - vi
+        hr = 0.5 * rho
+        gx = hr * xuu * abs(uf) * uf
+        gy = hr * yvv * abs(vf) * vf
+        gz = hr * zww * abs(wf) * wf
+        fx += gx; fy += gy; fz += gz
+        ml += yf * gz - zf * gy
+        mm += zf * gx - xf * gz
+        mn += xf * gy - yf * gx
+
+        # ---- horizontal tail in the skewed main-rotor wake
+        ht = self.htail
+        ua = u + q * ht.z_m - r * ht.y_m
+        va = v + r * ht.x_m - p * ht.z_m
+        wa = w + p * ht.y_m - q * ht.x_m
+        v_down = vi - w
+        if v_down < 0.1:
+            v_down = 0.1
+        # rearward wake displacement at the tail's height, less the tail's distance behind the disc
+        dwash = u / v_down * (ht.z_m - zh) - ((xh - ht.x_m) - mr.radius_m)
+        if dwash >= 0.0:
+            eps = 2.0 * (1.0 - dwash / mr.radius_m) if dwash < mr.radius_m else 0.0
+        else:
+            eps = 2.0 * (1.0 + dwash / (0.1 * mr.radius_m))
+            if eps < 0.0:
+                eps = 0.0
+        wa -= eps * vi
+        zht = _surface_force(ht, rho, ua, wa, math.sqrt(ua * ua + va * va + wa * wa))
+        fz += zht
+        ml += ht.y_m * zht
+        mm -= ht.x_m * zht
+
+        # ---- vertical tail (fin), with the tail-rotor wake
+        vtf = self.vtail
+        ua = u + q * vtf.z_m - r * vtf.y_m
+        va = v + r * vtf.x_m - p * vtf.z_m + self.fin_in_tail_wake * vit
+        wa = w + p * vtf.y_m - q * vtf.x_m
+        yvt = _surface_force(vtf, rho, ua, va, math.sqrt(ua * ua + va * va))
+        fy += yvt
+        ml -= vtf.z_m * yvt
+        mn += vtf.x_m * yvt
+
+        return (fx, fy, fz, ml, mm, mn, thrust, vi, a1, b1, thrust * ct_scale, p_main, q_main,
+                t_tail, vit, p_tail, vt)
+
+    def forces_moments(self, s, act, air: AirData):
+        return self._evaluate(s, act, air)[:6]
+
+    def extra_outputs(self, s, act, air: AirData) -> dict[str, float]:
+        (*_, thrust, vi, a1, b1, ct, p_main, q_main, t_tail, vit, p_tail, vt) = self._evaluate(s, act, air)
+        total = p_main + p_tail + self.accessory_power_w
+        return dict(zip(OUTPUT_NAMES, (thrust, vi, a1, b1, ct, p_main, q_main, t_tail, vit, p_tail,
+                                       total, self.main.omega_radps * 30.0 / math.pi, vi / vt)))
+
+
+# -- loading -------------------------------------------------------------------------------------
+
+def _position(t: Table, cg: tuple[float, float, float]) -> tuple[float, float, float]:
+    """Body-axis position (m) from fuselage station, butt line and water line (inches).
+
+    FS grows aft, BL to the right, WL up: x = -(FS - FS_cg), y = BL - BL_cg, z = -(WL - WL_cg).
+    """
+    fs = t.float("fs_in", required=True)
+    bl = t.float("bl_in", 0.0)
+    wl = t.float("wl_in", required=True)
+    return (-(fs - cg[0]) * IN_M, (bl - cg[1]) * IN_M, -(wl - cg[2]) * IN_M)
+
+
+def _rotor(t: Table, cg) -> Rotor:
+    x, y, z = _position(t, cg)
+    rot = Rotor(x, y, z, t.float("radius_ft", required=True, min=0.1) * FT_M,
+                t.float("rpm", required=True, min=1.0) * math.pi / 30.0,
+                t.float("lift_slope_per_rad", required=True, min=0.1),
+                t.int("blades", required=True),
+                t.float("chord_ft", required=True, min=0.01) * FT_M,
+                t.float("twist_rad", 0.0),
+                t.float("cd0", required=True, min=0.0))
+    if rot.blades < 1:
+        raise t.error("blades", "need at least one blade")
+    return rot
+
+
+def _surface(t: Table, cg, stem: str) -> Surface:
+    x, y, z = _position(t, cg)
+    f = FT_M ** 2
+    surf = Surface(x, y, z, t.float(f"{stem}uu_ft2", 0.0) * f, t.float(f"{stem}u{'w' if stem == 'z' else 'v'}_ft2",
+                   required=True) * f, t.float(f"{stem}max_ft2", required=True) * f)
+    t.done()
+    return surf
+
+
+@register_model("heffley")
+def heffley_from_table(t: Table, mass: MassProperties, file: Path) -> HeffleyHelicopter:
+    """Build the model from a vehicle file's [model] table (English units named in the keys)."""
+    cg = (t.float("cg_fs_in", required=True), t.float("cg_bl_in", 0.0), t.float("cg_wl_in", required=True))
+    mt = t.table("main_rotor", required=True)
+    main = _rotor(mt, cg)
+    tilt = mt.float("shaft_tilt_fwd_rad", 0.0)
+    e = mt.float("hinge_offset_ft", required=True, min=0.0) * FT_M
+    ib = mt.float("blade_flap_inertia_slugft2", required=True, min=1e-3) * SLUGFT2_KGM2
+    k1 = mt.float("pitch_flap_k1", 0.0)
+    mt.done()
+    tt = t.table("tail_rotor", required=True)
+    tail = _rotor(tt, cg)
+    tt.done()
+    ft = t.table("fuselage", required=True)
+    fx, fy, fz = _position(ft, cg)
+    f2 = FT_M ** 2
+    fus = (fx, fy, fz, ft.float("xuu_ft2", required=True) * f2, ft.float("yvv_ft2", required=True) * f2,
+           ft.float("zww_ft2", required=True) * f2)
+    ft.done()
+    ht = _surface(t.table("horizontal_tail", required=True), cg, "z")
+    vt = _surface(t.table("vertical_tail", required=True), cg, "y")
+    model = HeffleyHelicopter(
+        main, tail, tilt, e, ib, k1, fus, ht, vt,
+        accessory_power_w=t.float("accessory_power_hp", 0.0, min=0.0) * HP_W,
+        wake_transition_mps=t.float("wake_transition_speed_fps", 50.0, min=1.0) * FT_M,
+        fin_in_tail_wake=t.float("fin_in_tail_rotor_wake", 1.0, min=0.0, max=1.0),
+        passes=t.int("flap_thrust_passes", 3), newton_iterations=t.int("inflow_newton_iterations", 3))
+    if not 1 <= model.passes <= 10:
+        raise t.error("flap_thrust_passes", "expected 1..10")
+    if not 1 <= model.newton_iterations <= 20:
+        raise t.error("inflow_newton_iterations", "expected 1..20")
+    t.done()
+    return model
+
+
+__all__ = ["HeffleyHelicopter", "Rotor", "Surface", "ACTUATORS", "OUTPUT_NAMES", "KT_MPS"]
