@@ -42,6 +42,9 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         print(f"tpvrt: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:          # output piped into `head` and closed: not an error
+        sys.stderr.close()
+        return 0
     except KeyboardInterrupt:
         print("tpvrt: interrupted", file=sys.stderr)
         return 130
