@@ -50,7 +50,7 @@ def make_step(dt_s: float):
         for axis in range(4):                          # four nested pilot loops, scalar Python
             err = math.sin(state["t"] + axis) - float(x[axis])
             integ = 0.0
-            for _ in range(40):
+            for _ in range(600):
                 integ += 0.001 * err
                 err = err * 0.999 - 0.0001 * integ
             cmd.append(max(-1.0, min(1.0, 2.0 * err + 0.5 * integ)))

@@ -1,0 +1,178 @@
+"""Command line: `tpvrt fg command|launch` (FlightGear slave instances) and `tpvrt replay RUN_DIR --fg`.
+
+Also the two helpers `tpvrt run` uses for its `--fg` option: `add_fg_options(parser)` and
+`sink_from_args(args)`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+
+from ..errors import ConfigError
+from ..frames import SceneReference
+from . import launch as fglaunch
+from .sink import DEFAULT_PORT, DEFAULT_RATE_HZ, FlightGearSink
+
+# PHNL runway 08L threshold (FlightGear's default scenery has it): where `fg command` starts
+# without a scene
+PHNL_08L = SceneReference(21.325247, -157.943233, 4.0, 90.0)
+
+
+# --- for `tpvrt run` ------------------------------------------------------------------------------
+
+def add_fg_options(parser: argparse.ArgumentParser) -> None:
+    """`--fg HOST:PORT` (repeatable) and `--fg-rate HZ`."""
+    parser.add_argument("--fg", action="append", default=[], metavar="HOST:PORT",
+                        help="stream native-FDM packets to a FlightGear instance (repeat for several)")
+    parser.add_argument("--fg-rate", type=float, default=DEFAULT_RATE_HZ, metavar="HZ",
+                        help=f"FlightGear packet rate (default {DEFAULT_RATE_HZ:g})")
+
+
+def sink_from_args(args) -> FlightGearSink | None:
+    """The FlightGear sink the `--fg` options ask for, or None; a bad address is a ConfigError."""
+    if not getattr(args, "fg", None):
+        return None
+    return FlightGearSink(args.fg, rate_hz=args.fg_rate)
+
+
+# --- tpvrt fg command | launch ------------------------------------------------------------------
+
+def register(subparsers) -> None:
+    fg = subparsers.add_parser("fg", help="FlightGear visual slaves: print or start fgfs command lines")
+    fg_sub = fg.add_subparsers(dest="fg_command", required=True, metavar="{command,launch}")
+    for name, func, text in (("command", _cmd_command, "print the fgfs command line(s)"),
+                             ("launch", _cmd_launch, "start the FlightGear instance(s)")):
+        p = fg_sub.add_parser(name, help=text, description=text + " for visual slaves of a tpvrt run")
+        _add_slave_options(p)
+        if name == "launch":
+            p.add_argument("--wait", action="store_true",
+                           help="stay in the foreground; Ctrl-C stops the instances")
+            p.add_argument("--log-dir", type=Path, default=None, help="write fgfs-VIEW.log files here")
+        p.set_defaults(func=func)
+
+    rp = subparsers.add_parser("replay", help="stream a recorded run to FlightGear again",
+                               description="Stream a run folder's timeseries.csv to FlightGear "
+                                           "(interpolated to the packet rate), without simulating.")
+    rp.add_argument("run_dir", type=Path, metavar="RUN_DIR")
+    add_fg_options(rp)
+    rp.add_argument("--pace", default="1.0", metavar="F",
+                    help="1.0 as recorded, 0.5 slow motion, 4 faster, max unpaced (default 1.0)")
+    rp.add_argument("--scene", default=None, help="scene the run was flown in (default: from summary.json)")
+    rp.set_defaults(func=_cmd_replay)
+
+
+def _add_slave_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scene", nargs="?", default=None, metavar="SCENE",
+                   help="scene name or file for the start position (default: PHNL 08L)")
+    p.add_argument("--vehicle", default=None, help="vehicle whose [flightgear] aircraft to show "
+                   "(default: the scene's vehicle)")
+    p.add_argument("--views", default="cockpit",
+                   help=f"comma-separated, one instance each: {', '.join(fglaunch.VIEWS)} (default cockpit)")
+    p.add_argument("--port", type=int, default=DEFAULT_PORT, help=f"UDP port of the first instance "
+                   f"(the next ones count up; default {DEFAULT_PORT})")
+    p.add_argument("--rate", type=float, default=DEFAULT_RATE_HZ, help="input channel rate, Hz (default 60)")
+    p.add_argument("--aircraft", default=None, help="FlightGear aircraft (default: the vehicle's, else ufo)")
+    p.add_argument("--model", default=None, help="3D model path under FG_ROOT replacing the aircraft's "
+                   f"(or one of: {', '.join(fglaunch.DEBIAN_HELICOPTER_MODELS)})")
+    p.add_argument("--timeofday", default="noon")
+    p.add_argument("--telnet", type=int, default=None, metavar="PORT",
+                   help="start the telnet property server on PORT (next instances count up)")
+    p.add_argument("--geometry", default=None, metavar="WxH")
+    p.add_argument("--software-rendering", action="store_true",
+                   help="settings for an X server without a GPU (Xvfb)")
+    p.add_argument("--fgfs", default=None, help="fgfs executable (default: PATH, then /usr/games)")
+
+
+def _slaves(args, fgfs: str) -> list[fglaunch.SlaveSpec]:
+    views = fglaunch.parse_views(args.views)
+    if not 1 <= args.port <= 65535 - len(views):
+        raise ConfigError("--port", None, None, f"port {args.port} out of range")
+    reference, vehicle_name = PHNL_08L, args.vehicle
+    if args.scene:
+        from ..task.scene import load_scene
+        scene = load_scene(args.scene)
+        reference, vehicle_name = scene.reference, vehicle_name or scene.vehicle
+    fg_data = {}
+    if vehicle_name:
+        from ..vehicle.vehicle import load_vehicle
+        fg_data = load_vehicle(vehicle_name).flightgear
+    aircraft = args.aircraft or fg_data.get("aircraft") or fglaunch.DEFAULT_AIRCRAFT
+    model = args.model or fg_data.get("model")
+    return fglaunch.slave_specs(reference, views, args.port, aircraft=aircraft, model=model,
+                                rate_hz=args.rate, timeofday=args.timeofday, fgfs=fgfs,
+                                telnet_port=args.telnet, geometry=args.geometry,
+                                software_rendering=args.software_rendering)
+
+
+def _cmd_command(args) -> int:
+    fgfs = fglaunch.find_fgfs(args.fgfs) or args.fgfs or "fgfs"
+    specs = _slaves(args, fgfs)
+    for spec in specs:
+        print(f"# {spec.view} view, listening on UDP {spec.port}")
+        print(shlex.join(spec.argv))
+    print("# then stream to them with: tpvrt run SCENE " + " ".join(f"--fg 127.0.0.1:{s.port}" for s in specs))
+    return 0
+
+
+def _cmd_launch(args) -> int:
+    fgfs = fglaunch.find_fgfs(args.fgfs)
+    if fgfs is None:
+        print(f"tpvrt: error: {fglaunch.INSTALL_HINT}", file=sys.stderr)
+        return 2
+    specs = _slaves(args, fgfs)
+    procs = fglaunch.launch(specs, log_dir=args.log_dir)
+    for spec, proc in zip(specs, procs):
+        print(f"started fgfs ({spec.view} view, UDP {spec.port}) pid {proc.pid}")
+    print("stream to them with: tpvrt run SCENE " + " ".join(f"--fg 127.0.0.1:{s.port}" for s in specs))
+    if not args.wait:
+        return 0
+    from ..realtime import StopSignals
+    import time
+    with StopSignals() as stop:
+        while not stop.requested and any(p.poll() is None for p in procs):
+            time.sleep(0.2)
+    fglaunch.stop(procs)
+    return stop.exit_code
+
+
+# --- tpvrt replay --------------------------------------------------------------------------------
+
+def _cmd_replay(args) -> int:
+    from ..recorder import read_frames
+    from ..sinks.base import RunInfo
+    from .replay import replay, run_reference
+
+    if not args.fg:
+        raise ConfigError("--fg", None, None, "replay needs at least one --fg HOST:PORT")
+    pace = _parse_pace(args.pace)
+    sink = sink_from_args(args)
+    csv_path = args.run_dir / "timeseries.csv"
+    if not csv_path.is_file():
+        raise ConfigError(csv_path, None, None, "file not found (is RUN_DIR a run folder?)")
+    reference, scene_name, vehicle_name = run_reference(args.run_dir, args.scene)
+    frames = read_frames(csv_path)
+    if not frames:
+        raise ConfigError(csv_path, None, None, "no rows to replay")
+    info = RunInfo(scene_name, "replay", reference, vehicle_name, "", None)
+    duration_s = frames[-1].time_s - frames[0].time_s
+    print(f"replaying {len(frames)} rows ({duration_s:.1f} s) of {args.run_dir} to "
+          f"{', '.join(args.fg)} at {sink.rate_hz:g} Hz, pace {args.pace}")
+    figures, exit_code = replay(frames, sink, info, pace)
+    print(f"sent {figures['frames_sent']} frames, {figures['packets_sent']} packets, "
+          f"{figures['send_errors']} send errors, {figures['sanitised_values']} sanitised values")
+    return exit_code
+
+
+def _parse_pace(text: str) -> float | None:
+    if str(text).strip().lower() == "max":
+        return None
+    try:
+        pace = float(text)
+    except ValueError:
+        pace = float("nan")
+    if not pace > 0 or pace == float("inf"):
+        raise ConfigError("--pace", None, None, f"expected a positive number or 'max', got {text!r}")
+    return pace
