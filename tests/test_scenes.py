@@ -1,0 +1,111 @@
+"""Whole maneuvers flown headless meet the task's own standards, checked from the run's outputs."""
+
+import json
+import math
+
+import pytest
+
+from tpvrt.cli import main
+from tpvrt.recorder import read_columns
+from tpvrt.task.scene import load_scene
+
+FT, KT = 0.3048, 1852 / 3600
+
+
+def fly(scene, tmp_path, *extra):
+    out = tmp_path / scene
+    assert main(["run", scene, "--out", str(out), "--quiet", "--no-plots", *extra]) == 0
+    return json.loads((out / "summary.json").read_text()), read_columns(out / "timeseries.csv"), out
+
+
+@pytest.fixture(scope="module")
+def depart_abort(tmp_path_factory):
+    return fly("depart-abort", tmp_path_factory.mktemp("da"))
+
+
+def test_depart_abort_meets_ads33_standards(depart_abort):
+    summary, cols, _ = depart_abort
+    assert summary["outcome"] == "completed"
+    gs_kt = [v / KT for v in cols["groundspeed_mps"]]
+    assert 40.0 <= max(gs_kt) <= 50.0
+    # cockpit position along the runway, from the CG and the vehicle's pilot station (2.6 m ahead)
+    xc = [x + 2.6 * math.cos(th) * math.cos(ps) + 0.4 * math.sin(ps)
+          for x, th, ps in zip(cols["x_m"], cols["theta_rad"], cols["heading_task_rad"])]
+    endpoint = 800 * FT
+    assert max(xc) <= endpoint, "overshot the endpoint"
+    assert endpoint - xc[-1] <= 20 * FT, "stopped short of the 20 ft box"
+    assert abs(cols["groundspeed_mps"][-1]) < 0.3 * KT
+    alt_ft = [a / FT for a in cols["altitude_m"]]
+    assert max(abs(a - 35.0) for a in alt_ft) < 10.0
+    assert max(abs(math.degrees(h)) for h in cols["heading_task_rad"]) < 10.0
+    # the seed's ~20 deg target pitch attitude in the deceleration, never beyond the pilot's limit
+    pitch = [math.degrees(t) for t in cols["theta_rad"]]
+    assert 12.0 < max(pitch) <= 21.0 and min(pitch) > -21.0
+    assert summary["standards"]["passed"], summary["standards"]
+
+
+def test_depart_abort_segments_follow_the_task_file(depart_abort):
+    summary, cols, _ = depart_abort
+    scene = load_scene("depart-abort")
+    names = [s["name"] for s in summary["segments"]]
+    assert names == [s.name for s in scene.segments] == ["start", "accel", "abort", "end"]
+    segs = summary["segments"]
+    assert segs[0]["start_s"] == 0 and segs[0]["end_s"] == pytest.approx(5.0, abs=0.02)
+    for a, b in zip(segs, segs[1:]):
+        assert a["end_s"] == b["start_s"]
+    assert segs[1]["ended_by"].startswith("airspeed >= 40 kt")
+    # accel ended when the recorded airspeed first reached 40 kt
+    t_40 = next(t for t, v in zip(cols["time_s"], cols["airspeed_mps"]) if v >= 40 * KT)
+    assert segs[1]["end_s"] == pytest.approx(t_40, abs=0.1)
+    assert segs[2]["ended_by"].startswith("control_activity <= 0.01")
+    assert segs[3]["end_s"] - segs[3]["start_s"] == pytest.approx(10.0, abs=0.03)
+    # the recorded segment column changes exactly at those times
+    changes = [t for t, a, b in zip(cols["time_s"][1:], cols["segment"], cols["segment"][1:]) if a != b]
+    assert len(changes) == len(segs) - 1
+    for c, seg in zip(changes, segs[1:]):     # first recorded row (20 Hz) at or after the change
+        assert 0.0 <= c - seg["start_s"] <= 0.05 + 1e-9
+
+
+@pytest.mark.parametrize("scene", ["hover-steps", "ddg-stationkeeping"])
+def test_stationkeeping_reaches_and_holds_each_command(scene, tmp_path):
+    summary, cols, _ = fly(scene, tmp_path)
+    assert summary["outcome"] == "completed"
+    sc = load_scene(scene)
+    assert [s["name"] for s in summary["segments"]] == [s.name for s in sc.segments]
+    # at the end of every segment the aircraft is within ADS-33E precision-hover tolerances
+    for seg_rec, seg in zip(summary["segments"], sc.segments):
+        i = max(k for k, t in enumerate(cols["time_s"]) if t <= seg_rec["end_s"] - 0.05)
+        lon, lat, vert, dire = seg.commands
+        assert abs(cols["x_m"][i] - lon.value) < 3 * FT, seg.name
+        assert abs(cols["y_m"][i] - lat.value) < 3 * FT, seg.name
+        assert abs(cols["altitude_m"][i] - vert.value) < 2 * FT, seg.name
+        assert abs(math.degrees(cols["heading_task_rad"][i] - dire.value)) < 5, seg.name
+        assert abs(cols["vx_task_mps"][i]) < 0.5 and abs(cols["vy_task_mps"][i]) < 0.5, seg.name
+    assert summary["standards"]["passed"], [c for c in summary["standards"]["checks"] if not c["passed"]]
+
+
+def test_ddg_commands_are_ship_relative(tmp_path):
+    summary, cols, _ = fly("ddg-stationkeeping", tmp_path)
+    # the ship steams east at 10 kt: the aircraft moves with it over the ground ...
+    t = cols["time_s"]
+    east_speed = (cols["east_m"][-1] - cols["east_m"][0]) / (t[-1] - t[0])
+    assert east_speed == pytest.approx(10 * KT, rel=0.02)
+    # ... while its deck-relative position comes back to the spot
+    assert abs(cols["x_m"][-1]) < 3 * FT and abs(cols["y_m"][-1]) < 3 * FT
+
+
+def test_same_seed_same_time_series_and_noise_changes_it(tmp_path):
+    noisy = tmp_path / "noisy.toml"
+    text = open(load_scene("hover-steps").file).read()
+    text = text.replace("[standards]", "[cue_noise]\nx = { std_ft = 1.0, bandwidth_hz = 0.5 }\n"
+                        "altitude = { std_ft = 0.5 }\n\n[standards]")
+    noisy.write_text(text)
+    a = tmp_path / "a"
+    b = tmp_path / "b"
+    c = tmp_path / "c"
+    for out, seed in ((a, "1"), (b, "1"), (c, "2")):
+        assert main(["run", str(noisy), "--out", str(out), "--quiet", "--no-plots",
+                     "--seed", seed, "--duration", "20"]) in (0,)
+    ta, tb, tc = ((p / "timeseries.csv").read_text() for p in (a, b, c))
+    assert ta == tb
+    assert ta != tc
