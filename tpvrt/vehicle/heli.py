@@ -7,9 +7,10 @@ converted once at load):
   tip-path-plane flapping a1 (aft +), b1 (right +) **quasi-steady**: the steady state of Heffley's
   first-order TPP equations (a1' = -q - w_in B - w_off A, b1' = -p - w_in A + w_off B), solved as a
   2x2 linear system each evaluation. TPP lag (~1/16 s for the A109) is therefore neglected. The
-  dihedral derivatives depend on C_T, so thrust and flapping are iterated together a fixed number
-  of passes (a fixed count keeps the model a smooth, pure function: trim and central differences
-  see no iteration noise).
+  dihedral derivatives depend on C_T, so thrust and flapping are solved together by a joint Newton
+  iteration on (v_i, T) (a plain fixed point converges slowly or not at all at high speed: the
+  thrust -> C_T -> flap-back -> inflow -> thrust loop gain approaches 1). A fixed iteration count
+  keeps the model a smooth, pure function, so trim and central differences see no iteration noise.
 - rotor power = T (v_i - w_r) + profile; T (v_i - w_r) is induced + climb + propulsive (parasite)
   power in one term, so the fuselage drag is not counted twice. Rotor speed is constant; the main
   rotor torque P/Omega acts as yaw moment (rotor turning anticlockwise seen from above, as in
@@ -42,6 +43,10 @@ from .base import AirData, MassProperties, register_model
 
 IN_M = 0.0254
 SLUGFT2_KGM2 = 14.593903 * FT_M ** 2
+# the dihedral's sqrt(C_T/2) is regularised near zero thrust, sqrt(C_T/2 + e) - sqrt(e) (odd in C_T),
+# so that the thrust/flapping Newton iteration stays smooth through T = 0 (0.2 % change in hover)
+CT_EPS = 1e-5
+SQ_EPS = math.sqrt(CT_EPS)
 ACTUATORS = ("collective", "lon_cyclic", "lat_cyclic", "tail_collective")
 OUTPUT_NAMES = ("thrust_n", "induced_velocity_mps", "a1_rad", "b1_rad", "ct", "power_main_w",
                 "torque_main_nm", "tail_thrust_n", "tail_induced_velocity_mps", "power_tail_w",
@@ -151,8 +156,9 @@ class HeffleyHelicopter:
     def __init__(self, main: Rotor, tail: Rotor, shaft_tilt_rad: float, hinge_offset_m: float,
                  blade_inertia_kgm2: float, pitch_flap_k1: float, fuselage: tuple[float, ...],
                  htail: Surface, vtail: Surface, accessory_power_w: float,
-                 wake_transition_mps: float, fin_in_tail_wake: float = 1.0,
-                 passes: int = 3, newton_iterations: int = 3):
+                 wake_transition_mps: float, wake_dihedral_gain: float = 0.0,
+                 fin_in_tail_wake: float = 1.0, passes: int = 12, newton_iterations: int = 3,
+                 flap_limit_rad: float = 0.35):
         self.main, self.tail = main, tail
         self.shaft_tilt_rad = shaft_tilt_rad
         self.hinge_offset_m = hinge_offset_m
@@ -162,8 +168,11 @@ class HeffleyHelicopter:
         self.htail, self.vtail = htail, vtail
         self.accessory_power_w = accessory_power_w
         self.wake_transition_mps = wake_transition_mps
+        self.wake_dihedral_gain = wake_dihedral_gain
         self.fin_in_tail_wake = fin_in_tail_wake
         self.passes, self.newton_iterations = passes, newton_iterations
+        self.flap_limit_rad = flap_limit_rad
+        self.passes_used = 0
         om, r, e = main.omega_radps, main.radius_m, hinge_offset_m
         # Lock-number term gamma Omega / 16 per unit density
         self._gom16_per_rho = (main.lift_slope * main.chord_m * r ** 4 / blade_inertia_kgm2
@@ -220,36 +229,84 @@ class HeffleyHelicopter:
         bsum = (-w_in * q + w_off * p) / det      # steady-state a1' = b1' = 0 of the TPP equations
         asum = (-w_off * q - w_in * p) / det
         tvt = self.wake_transition_mps
-        wake = 0.5 * (1.0 + math.tanh((abs(uh) - tvt) / (0.2 * tvt)))
+        wake = self.wake_dihedral_gain * 0.5 * (1.0 + math.tanh((abs(uh) - tvt) / (0.2 * tvt)))
+        ku = uh * (1.0 + 2.0 * wake)      # da1/du and db1/dv act on these (per unit db1/dv)
+        kv = vh * (1.0 + wake)
         ct_scale = 1.0 / (rho * area * vt * vt)
-        a_sigma = mr.lift_slope * mr.solidity
+        c_ct = 2.0 / vt * 8.0 / (mr.lift_slope * mr.solidity)
+        c_sq = 2.0 / vt
+        inv_k = 1.0 / (1.0 + kc * kc)
         its = self.shaft_tilt_rad
-        a1 = b1 = 0.0
-        vi = None
-        thrust = 0.0
+        # first guess: disc at the shaft (no flapping)
         w_r = wh - its * uh
+        vi = _inflow_start(slope, area, w_r + pitch, mu2)
+        vi = _inflow(slope, area, w_r + pitch, w_r, mu2, vi, self.newton_iterations)
+        thrust = rho * slope * (w_r + pitch - vi)
+        two_a = 2.0 * area
+        # one fixed-point pass: flapping for that thrust, then the inflow again (a good Newton start)
+        ct = thrust * ct_scale
+        db1dv = c_ct * ct + c_sq * (math.sqrt(0.5 * abs(ct) + CT_EPS) - SQ_EPS) * (1.0 if ct >= 0.0 else -1.0)
+        c1 = bsum - lon + db1dv * ku
+        c2 = asum + lat - db1dv * kv
+        w_r = wh + ((c1 + kc * c2) * inv_k - its) * uh - (c2 - kc * c1) * inv_k * vh
+        vi = _inflow(slope, area, w_r + pitch, w_r, mu2, vi, self.newton_iterations)
+        thrust = rho * slope * (w_r + pitch - vi)
+        a1 = b1 = 0.0
+        # joint Newton on (v_i, T): flapping depends on C_T through the dihedral derivative. It stops
+        # once the thrust step is below 1e-9 of the thrust: converged quadratically by then, so the
+        # left-over error (~1e-15) is far below what trim and central differences resolve.
+        lim = self.flap_limit_rad
         for k in range(self.passes + 1):
-            w_b = w_r + pitch
-            if vi is None:
-                vi = _inflow_start(slope, area, w_b, mu2)
-                vi = _inflow(slope, area, w_b, w_r, mu2, vi, self.newton_iterations + 2)
-            else:
-                vi = _inflow(slope, area, w_b, w_r, mu2, vi, self.newton_iterations)
-            thrust = rho * slope * (w_b - vi)
+            ct = thrust * ct_scale
+            sq = math.sqrt(0.5 * abs(ct) + CT_EPS)
+            db1dv = c_ct * ct + c_sq * (sq - SQ_EPS) * (1.0 if ct >= 0.0 else -1.0)
+            ddb = (c_ct + 0.25 * c_sq / sq) * ct_scale          # d(db1dv)/dT
+            # a1 - Kc b1 = bsum - lon + db1dv ku ;  Kc a1 + b1 = asum + lat - db1dv kv
+            c1 = bsum - lon + db1dv * ku
+            c2 = asum + lat - db1dv * kv
+            a1 = (c1 + kc * c2) * inv_k
+            b1 = (c2 - kc * c1) * inv_k
+            da1 = (ku - kc * kv) * ddb * inv_k
+            db1 = (-kv - kc * ku) * ddb * inv_k
+            if a1 > lim or a1 < -lim:                        # flapping stops
+                a1 = lim if a1 > 0.0 else -lim
+                da1 = 0.0
+            if b1 > lim or b1 < -lim:
+                b1 = lim if b1 > 0.0 else -lim
+                db1 = 0.0
+            w_r = wh + (a1 - its) * uh - b1 * vh
             if k == self.passes:
                 break
-            ct = thrust * ct_scale
-            if ct < 0.0:
-                ct = 0.0
-            db1dv = 2.0 / vt * (8.0 * ct / a_sigma + math.sqrt(0.5 * ct))
-            du = -db1dv * uh * (1.0 + 2.0 * wake)
-            dv = db1dv * vh * (1.0 + wake)
-            # a1 - Kc b1 = bsum - lon - du ;  Kc a1 + b1 = asum + lat - dv
-            c1 = bsum - lon - du
-            c2 = asum + lat - dv
-            a1 = (c1 + kc * c2) / (1.0 + kc * kc)
-            b1 = (c2 - kc * c1) / (1.0 + kc * kc)
-            w_r = wh + (a1 - its) * uh - b1 * vh
+            dwr = uh * da1 - vh * db1                        # d(w_r)/dT
+            d = w_r - vi
+            srt = math.sqrt(mu2 + d * d + 1e-6)
+            r1 = slope * (w_r + pitch - vi) - thrust / rho   # blade element
+            r2 = two_a * vi * srt - thrust / rho             # momentum
+            j11 = -slope
+            j12 = slope * dwr - 1.0 / rho
+            j21 = two_a * (srt - vi * d / srt)
+            j22 = two_a * vi * d / srt * dwr - 1.0 / rho
+            jd = j11 * j22 - j12 * j21
+            if jd == 0.0:
+                break
+            vi -= (r1 * j22 - r2 * j12) / jd
+            step = (j11 * r2 - j21 * r1) / jd
+            thrust -= step
+            if abs(step) < 1e-9 * (abs(thrust) + 100.0):
+                self.passes_used = k + 1
+                # flapping for the final thrust (the loop's last pass, without the Newton step)
+                ct = thrust * ct_scale
+                sq = math.sqrt(0.5 * abs(ct) + CT_EPS)
+                db1dv = c_ct * ct + c_sq * (sq - SQ_EPS) * (1.0 if ct >= 0.0 else -1.0)
+                c1 = bsum - lon + db1dv * ku
+                c2 = asum + lat - db1dv * kv
+                a1 = (c1 + kc * c2) * inv_k
+                b1 = (c2 - kc * c1) * inv_k
+                a1 = lim if a1 > lim else -lim if a1 < -lim else a1
+                b1 = lim if b1 > lim else -lim if b1 < -lim else b1
+                w_r = wh + (a1 - its) * uh - b1 * vh
+                break
+        thrust = rho * slope * (w_r + pitch - vi)
         tilt = a1 - its
         fx = -thrust * tilt
         fy = thrust * b1
@@ -402,10 +459,12 @@ def heffley_from_table(t: Table, mass: MassProperties, file: Path) -> HeffleyHel
         main, tail, tilt, e, ib, k1, fus, ht, vt,
         accessory_power_w=t.float("accessory_power_hp", 0.0, min=0.0) * HP_W,
         wake_transition_mps=t.float("wake_transition_speed_fps", 50.0, min=1.0) * FT_M,
+        wake_dihedral_gain=t.float("wake_dihedral_gain", 0.0, min=0.0),
         fin_in_tail_wake=t.float("fin_in_tail_rotor_wake", 1.0, min=0.0, max=1.0),
-        passes=t.int("flap_thrust_passes", 3), newton_iterations=t.int("inflow_newton_iterations", 3))
-    if not 1 <= model.passes <= 10:
-        raise t.error("flap_thrust_passes", "expected 1..10")
+        passes=t.int("flap_thrust_max_iterations", 12), newton_iterations=t.int("inflow_newton_iterations", 3),
+        flap_limit_rad=t.float("flap_limit_rad", 0.35, min=0.01))
+    if not 1 <= model.passes <= 50:
+        raise t.error("flap_thrust_max_iterations", "expected 1..50")
     if not 1 <= model.newton_iterations <= 20:
         raise t.error("inflow_newton_iterations", "expected 1..20")
     t.done()
