@@ -10,6 +10,8 @@ t0 + n / rate:
   jit p99           99th percentile of |frame interval - period| (ms), a drift-blind jitter figure
   cpu               process CPU time / wall time of the loop (time.process_time)
   pacing cpu        cpu minus the step's own cost measured alone: what waiting costs
+  overruns          (Pacer only) frames whose step ended after the deadline: no limiter can help
+  load              1-minute load average when the method started (the machine may be shared)
 
 Run:  SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=dummy /work/venv/bin/python tools/bench_pacer.py [--duration 20]
 """
@@ -68,7 +70,7 @@ def loop_pacer(step, rate_hz, frames, spin_s):
         step()
         pacer.wait()
         wakes[n] = time.monotonic()
-    return t0, wakes
+    return t0, wakes, pacer.stats()["overruns"]
 
 
 def loop_naive(step, rate_hz, frames):
@@ -78,7 +80,7 @@ def loop_naive(step, rate_hz, frames):
         step()
         time.sleep(1.0 / rate_hz)
         wakes[n] = time.monotonic()
-    return t0, wakes
+    return t0, wakes, None
 
 
 def loop_pygame(step, rate_hz, frames, busy):
@@ -92,12 +94,13 @@ def loop_pygame(step, rate_hz, frames, busy):
         step()
         tick(rate_hz)
         wakes[n] = time.monotonic()
-    return t0, wakes
+    return t0, wakes, None
 
 
 def measure(name, run, step, rate_hz, frames, step_cpu_fraction):
+    load = os.getloadavg()[0]
     cpu0, wall0 = time.process_time(), time.monotonic()
-    t0, wakes = run()
+    t0, wakes, overruns = run()
     cpu_fraction = (time.process_time() - cpu0) / (time.monotonic() - wall0)
     period_s = 1.0 / rate_hz
     ideal = t0 + period_s * np.arange(1, frames + 1)
@@ -110,6 +113,7 @@ def measure(name, run, step, rate_hz, frames, step_cpu_fraction):
         "late_max_ms": float(late_ms.max()), "drift_ms": float(late_ms[-1]),
         "jitter_p99_ms": float(np.percentile(jitter_ms, 99)),
         "cpu_pct": 100 * cpu_fraction, "pacing_cpu_pct": 100 * (cpu_fraction - step_cpu_fraction),
+        "overruns": overruns, "load": load,
     }
 
 
@@ -154,13 +158,14 @@ def main(argv=None) -> int:
           f"step {step_cpu_s * 1e6:.0f} us CPU ({100 * step_cpu_fraction:.1f} % of a core), "
           f"pacer spin {args.spin_ms:g} ms, load average {os.getloadavg()[0]:.2f}, {os.cpu_count()} cores")
     header = (f"{'method':<15}{'late p50':>10}{'p99':>9}{'max':>9}{'drift':>11}{'jit p99':>9}"
-              f"{'cpu':>8}{'pacing cpu':>12}")
+              f"{'cpu':>8}{'pacing cpu':>12}{'overruns':>10}{'load':>6}")
     print(header)
     print(" " * 15 + f"{'ms':>10}{'ms':>9}{'ms':>9}{'ms':>11}{'ms':>9}{'%':>8}{'%':>12}")
     for name in names:
         r = measure(name, runs[name], step, args.rate, frames, step_cpu_fraction)
         print(f"{r['method']:<15}{r['late_p50_ms']:>10.3f}{r['late_p99_ms']:>9.3f}{r['late_max_ms']:>9.3f}"
-              f"{r['drift_ms']:>11.3f}{r['jitter_p99_ms']:>9.3f}{r['cpu_pct']:>8.1f}{r['pacing_cpu_pct']:>12.1f}",
+              f"{r['drift_ms']:>11.3f}{r['jitter_p99_ms']:>9.3f}{r['cpu_pct']:>8.1f}{r['pacing_cpu_pct']:>12.1f}"
+              f"{'-' if r['overruns'] is None else r['overruns']:>10}{r['load']:>6.2f}",
               flush=True)
     return 0
 
