@@ -1,5 +1,7 @@
 """Frames for the FlightGear link tests, built by hand (no simulation needed)."""
 
+import struct
+
 from tpvrt.frames import SceneReference
 from tpvrt.sinks.base import Frame, RunInfo
 
@@ -26,3 +28,22 @@ def make_frame(**values) -> Frame:
 
 def run_info(reference=PHNL_08L, rate_hz=100.0) -> RunInfo:
     return RunInfo("test", "runway", reference, "test-vehicle", "test-pilot", None, physics_rate_hz=rate_hz)
+
+
+def ctrls_bytes(**over) -> bytes:
+    """A v27 ctrls packet built field by field with struct, independently of the decoder."""
+    v = dict(version=27, aileron=0.25, elevator=-0.5, rudder=0.125, throttle=(0.75, 0.5, 0.0, 0.0),
+             wind_speed_kt=12.0, wind_dir_deg=270.0, turbulence=0.1, temp_c=25.0, press_inhg=29.92,
+             hground=3.5, magvar=9.5, freeze=1, speedup=2)
+    v.update(over)
+    parts = [struct.pack(">I4x", v["version"]),
+             struct.pack(">9d", v["aileron"], v["elevator"], v["rudder"], 0, 0, 0, 0.5, 0, 0),
+             struct.pack(">3I", 1, 1, 2), struct.pack(">16I", *range(16)), b"\x00" * 4,
+             struct.pack(">4d", *v["throttle"]), struct.pack(">8d", *([1.0] * 8)),
+             struct.pack(">4I", 0, 0, 0, 0), struct.pack(">4d", 0, 0, 0, 0), struct.pack(">32I", *([1] * 32)),
+             struct.pack(">I8I5II", 2, *([0] * 8), *([0] * 5), 0), b"\x00" * 4,
+             struct.pack(">5d", 0, 0, 0, 0, 1.0), struct.pack(">2I", 1, 1),
+             struct.pack(">11d", 118.0, 121.5, 110.3, 112.1, v["wind_speed_kt"], v["wind_dir_deg"],
+                         v["turbulence"], v["temp_c"], v["press_inhg"], v["hground"], v["magvar"]),
+             struct.pack(">3I", 0, v["speedup"], v["freeze"]), struct.pack(">25I", *([0] * 25))]
+    return b"".join(parts)

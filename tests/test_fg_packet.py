@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from fg_support import make_frame
+from fg_support import ctrls_bytes, make_frame
 from tpvrt.fg.packet import (AGL_UNKNOWN_M, CTRLS_V27, FDM_V24, FDM_V25, FLT_MAX, FdmPacket, PacketError,
                              Sanitiser, decode_ctrls, decode_fdm, encode_frame, pack_fdm)
 
@@ -187,27 +187,8 @@ def test_jsbsim_packet_decodes_to_jsbsims_values():
     assert pack_fdm(pkt) == data
 
 
-def _ctrls_bytes(**over) -> bytes:
-    """A v27 ctrls packet built field by field with struct, independently of the decoder."""
-    v = dict(version=27, aileron=0.25, elevator=-0.5, rudder=0.125, throttle=(0.75, 0.5, 0.0, 0.0),
-             wind_speed_kt=12.0, wind_dir_deg=270.0, turbulence=0.1, temp_c=25.0, press_inhg=29.92,
-             hground=3.5, magvar=9.5, freeze=1, speedup=2)
-    v.update(over)
-    parts = [struct.pack(">I4x", v["version"]),
-             struct.pack(">9d", v["aileron"], v["elevator"], v["rudder"], 0, 0, 0, 0.5, 0, 0),
-             struct.pack(">3I", 1, 1, 2), struct.pack(">16I", *range(16)), b"\x00" * 4,
-             struct.pack(">4d", *v["throttle"]), struct.pack(">8d", *([1.0] * 8)),
-             struct.pack(">4I", 0, 0, 0, 0), struct.pack(">4d", 0, 0, 0, 0), struct.pack(">32I", *([1] * 32)),
-             struct.pack(">I8I5II", 2, *([0] * 8), *([0] * 5), 0), b"\x00" * 4,
-             struct.pack(">5d", 0, 0, 0, 0, 1.0), struct.pack(">2I", 1, 1),
-             struct.pack(">11d", 118.0, 121.5, 110.3, 112.1, v["wind_speed_kt"], v["wind_dir_deg"],
-                         v["turbulence"], v["temp_c"], v["press_inhg"], v["hground"], v["magvar"]),
-             struct.pack(">3I", 0, v["speedup"], v["freeze"]), struct.pack(">25I", *([0] * 25))]
-    return b"".join(parts)
-
-
 def test_ctrls_v27_decode_of_an_independently_built_packet():
-    data = _ctrls_bytes()
+    data = ctrls_bytes()
     assert len(data) == 744
     c = decode_ctrls(data)
     assert (c.version, c.aileron, c.elevator, c.rudder) == (27, 0.25, -0.5, 0.125)
@@ -222,6 +203,6 @@ def test_ctrls_v27_decode_of_an_independently_built_packet():
 
 def test_ctrls_decoder_rejects_wrong_length_and_version():
     with pytest.raises(PacketError, match="744"):
-        decode_ctrls(_ctrls_bytes()[:-8])
+        decode_ctrls(ctrls_bytes()[:-8])
     with pytest.raises(PacketError, match="version 26"):
-        decode_ctrls(_ctrls_bytes(version=26))
+        decode_ctrls(ctrls_bytes(version=26))
