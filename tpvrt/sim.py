@@ -160,7 +160,7 @@ class Simulation:
 
     def _check_limits(self) -> None:
         s = self.vehicle.state
-        if not all(math.isfinite(x) for x in s):
+        if not math.isfinite(sum(s)):       # one sum finds any NaN or inf
             self.finish("diverged", "state is not finite (NaN or inf)")
             return
         phi, theta, _ = euler_from_quat(s[6], s[7], s[8], s[9])

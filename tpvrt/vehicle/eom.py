@@ -66,15 +66,13 @@ class RigidBody:
 
 def rk4_step(f, s: list[float], dt: float) -> list[float]:
     """One classical RK4 step of ds/dt = f(s); renormalises the quaternion."""
+    h2 = 0.5 * dt
     k1 = f(s)
-    s2 = [a + 0.5 * dt * b for a, b in zip(s, k1)]
-    k2 = f(s2)
-    s3 = [a + 0.5 * dt * b for a, b in zip(s, k2)]
-    k3 = f(s3)
-    s4 = [a + dt * b for a, b in zip(s, k3)]
-    k4 = f(s4)
+    k2 = f([a + h2 * b for a, b in zip(s, k1)])
+    k3 = f([a + h2 * b for a, b in zip(s, k2)])
+    k4 = f([a + dt * b for a, b in zip(s, k3)])
     h = dt / 6.0
-    out = [a + h * (b1 + 2 * b2 + 2 * b3 + b4) for a, b1, b2, b3, b4 in zip(s, k1, k2, k3, k4)]
+    out = [a + h * (b1 + b4 + 2.0 * (b2 + b3)) for a, b1, b2, b3, b4 in zip(s, k1, k2, k3, k4)]
     q0, q1, q2, q3 = out[6], out[7], out[8], out[9]
     norm = (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3) ** -0.5
     out[6], out[7], out[8], out[9] = q0 * norm, q1 * norm, q2 * norm, q3 * norm

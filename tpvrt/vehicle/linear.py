@@ -46,6 +46,9 @@ class LinearForceModel:
         st, ct = math.sin(trim_theta_rad), math.cos(trim_theta_rad)
         sp, cp = math.sin(trim_phi_rad), math.cos(trim_phi_rad)
         self.trim_acc = (G * st, -G * ct * sp, -G * ct * cp)
+        self._rows = [(tuple(ra), tuple(rb)) for ra, rb in zip(self.a, self.b)]
+        self._nc = len(self.actuator_names)
+        self._mi = (mass.mass_kg, mass.ixx_kgm2, mass.iyy_kgm2, mass.izz_kgm2, mass.ixz_kgm2)
 
     def forces_moments(self, s, act, air: AirData):
         # air-relative body velocity: subtract the wind (NED) rotated into body axes
@@ -56,18 +59,24 @@ class LinearForceModel:
             u -= (q0*q0 + q1*q1 - q2*q2 - q3*q3) * wn + 2*(q1*q2 + q0*q3) * we + 2*(q1*q3 - q0*q2) * wd
             v -= 2*(q1*q2 - q0*q3) * wn + (q0*q0 - q1*q1 + q2*q2 - q3*q3) * we + 2*(q2*q3 + q0*q1) * wd
             w -= 2*(q1*q3 + q0*q2) * wn + 2*(q2*q3 - q0*q1) * we + (q0*q0 - q1*q1 - q2*q2 + q3*q3) * wd
-        x = (s[10], s[11], s[12], u - self.trim_uvw[0], v - self.trim_uvw[1], w - self.trim_uvw[2])
-        d = [a - t for a, t in zip(act, self.trim_actuators)]
-        acc = []
-        for ra, rb in zip(self.a, self.b):
-            acc.append(ra[0]*x[0] + ra[1]*x[1] + ra[2]*x[2] + ra[3]*x[3] + ra[4]*x[4] + ra[5]*x[5]
-                       + sum(bi * di for bi, di in zip(rb, d)))
-        mp = self.mass
-        m = mp.mass_kg
+        p, q, r = s[10], s[11], s[12]
+        du, dv, dw = u - self.trim_uvw[0], v - self.trim_uvw[1], w - self.trim_uvw[2]
         ta = self.trim_acc
+        if self._nc == 4:   # unrolled for the usual four actuators: this is the hot path
+            t0, t1, t2, t3 = self.trim_actuators
+            d0, d1, d2, d3 = act[0] - t0, act[1] - t1, act[2] - t2, act[3] - t3
+            acc = [a0 * p + a1 * q + a2 * r + a3 * du + a4 * dv + a5 * dw
+                   + b0 * d0 + b1 * d1 + b2 * d2 + b3 * d3
+                   for (a0, a1, a2, a3, a4, a5), (b0, b1, b2, b3) in self._rows]
+        else:
+            x = (p, q, r, du, dv, dw)
+            d = [a - t for a, t in zip(act, self.trim_actuators)]
+            acc = [sum(ai * xi for ai, xi in zip(ra, x)) + sum(bi * di for bi, di in zip(rb, d))
+                   for ra, rb in self._rows]
+        m, ixx, iyy, izz, ixz = self._mi
         dp, dq, dr = acc[0], acc[1], acc[2]
         return (m * (ta[0] + acc[3]), m * (ta[1] + acc[4]), m * (ta[2] + acc[5]),
-                mp.ixx_kgm2 * dp - mp.ixz_kgm2 * dr, mp.iyy_kgm2 * dq, mp.izz_kgm2 * dr - mp.ixz_kgm2 * dp)
+                ixx * dp - ixz * dr, iyy * dq, izz * dr - ixz * dp)
 
     def extra_outputs(self, s, act, air) -> dict[str, float]:
         return dict(self.constants)

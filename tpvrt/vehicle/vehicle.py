@@ -41,7 +41,6 @@ class Vehicle:
         self.air = AirData()
         self.ground_down_m = 0.0
         self.contact = ContactInfo([False] * len(ground.points_m))
-        self.accel_body_mps2 = (0.0, 0.0, 0.0)  # specific force at the CG (what an accelerometer reads)
         if tuple(fcs.names) != tuple(model.actuator_names):
             raise ConfigError(file, "fcs", "actuator", f"FCS actuators {fcs.names} do not match the "
                               f"model's {tuple(model.actuator_names)} (same names, same order)")
@@ -110,11 +109,15 @@ class Vehicle:
         self.state = rk4_step(f, self.state, dt)
         self._update_outputs(act)
 
+    @property
+    def accel_body_mps2(self) -> tuple[float, float, float]:
+        """Specific force at the CG, body axes (what an accelerometer reads); on demand."""
+        fx, fy, fz, _, _, _ = self._loads(self.state, self.fcs.positions)
+        im = self.body.inv_mass
+        return (fx * im, fy * im, fz * im)
+
     def _update_outputs(self, act):
         s = self.state
-        fx, fy, fz, _, _, _ = self._loads(s, act)
-        im = self.body.inv_mass
-        self.accel_body_mps2 = (fx * im, fy * im, fz * im)
         if s[2] + self._reach > self.ground_down_m:
             *_, wow, load = self._ground_loads(s, self.ground_down_m)
             self.contact = ContactInfo(wow, load)
