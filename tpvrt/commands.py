@@ -25,10 +25,41 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="random seed for cue noise (default 0)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--quiet", action="store_true", help="print only the summary line")
+    add_pace_arguments(p)
     p.set_defaults(func=cmd_run)
 
     q = sub.add_parser("list", help="list the scenes, vehicles and pilots tpvrt knows")
     q.set_defaults(func=cmd_list)
+
+
+def add_pace_arguments(p) -> None:
+    p.add_argument("--pace", help="simulated seconds per wall second: 1 = real time, 0.5 slow motion, "
+                   "4 faster, max = unpaced (default: max headless, 1 with a live viewer or stick)")
+    p.add_argument("--no-keys", action="store_true",
+                   help="paced runs: do not read pause/step/quit keys from the terminal")
+
+
+def parse_pace(text: str | None, live: bool) -> float | None:
+    """--pace value -> pace factor, or None for unpaced."""
+    if text is None:
+        return 1.0 if live else None
+    if text.strip().lower() == "max":
+        return None
+    try:
+        pace = float(text)
+    except ValueError:
+        pace = -1.0
+    if not pace > 0 or pace != pace or pace == float("inf"):
+        raise ConfigError("--pace", None, None, f"expected a positive number or 'max', got {text!r}")
+    return pace
+
+
+def paced_sinks(pace: float | None, quiet: bool) -> list:
+    """The live status line for paced runs (rewrites itself on a TTY, rare lines otherwise)."""
+    if pace is None or quiet:
+        return []
+    from .realtime import StatusSink
+    return [StatusSink(rate_hz=4.0)]
 
 
 def cmd_run(args) -> int:
@@ -40,8 +71,9 @@ def cmd_run(args) -> int:
     sim, info = prepare(opts)
     echo(f"tpvrt run: {info.scene_name} | vehicle {info.vehicle_name} ({sim.vehicle.kind}) | "
          f"pilot {info.pilot_name} | -> {info.out_dir}")
-    sinks = [Recorder(sim.scene.record_rate_hz)]
-    result = fly(sim, info, sinks, opts)
+    pace = parse_pace(args.pace, live=False)
+    sinks = [Recorder(sim.scene.record_rate_hz)] + paced_sinks(pace, args.quiet)
+    result = fly(sim, info, sinks, opts, pace=pace, keys=pace is not None and not args.no_keys)
     print_summary(result.summary, result.out_dir)
     return result.exit_code
 
@@ -55,6 +87,14 @@ def print_summary(s: dict, out_dir) -> None:
     if st:
         failed = [c["name"] for c in st["checks"] if not c["passed"]]
         print(f"standards ({st['kind']}): {'PASSED' if st['passed'] else 'FAILED: ' + '; '.join(failed)}")
+    pc = s.get("pacing")
+    if pc:
+        def ms(k):
+            v = pc.get(k)
+            return "-" if v is None else f"{v:.2f}"
+        print(f"pacing: {pc.get('frames')} frames, {pc.get('overruns')} overruns, lateness p50 "
+              f"{ms('lateness_p50_ms')} / p99 {ms('lateness_p99_ms')} / max {ms('lateness_max_ms')} ms, "
+              f"drift {ms('drift_ms')} ms, achieved pace {pc.get('achieved_pace') or 0:.3f}")
     rtf = s.get("real_time_factor")
     print(f"wall time {s['wall_time_s']:.2f} s" + (f", {rtf:.0f}x real time" if rtf else ""))
     print(f"run folder: {out_dir}")

@@ -10,7 +10,6 @@ from __future__ import annotations
 import json
 import math
 import signal
-import sys
 import time
 from dataclasses import asdict, dataclass, field
 from datetime import datetime
@@ -20,6 +19,7 @@ from typing import Any, Callable
 from . import __version__
 from .pilot.params import load_pilot
 from .plots import phase_plane, time_histories
+from .realtime import Decimator, KeyCommand, KeyInput, Pacer, StopSignals
 from .recorder import Recorder, read_columns
 from .sim import Simulation
 from .sinks.base import RunInfo, Sink
@@ -27,8 +27,7 @@ from .task.scene import load_scene
 from .task.standards import evaluate
 from .vehicle.vehicle import load_vehicle
 
-EXIT_CODES = {"completed": 0, "timeout": 0, "crashed": 0, "diverged": 0,
-              "interrupted": 130, "terminated": 143}
+EXIT_CODES = {"completed": 0, "timeout": 0, "crashed": 0, "diverged": 0, "interrupted": 130}
 
 
 @dataclass
@@ -51,29 +50,6 @@ class RunResult:
     exit_code: int
 
 
-class _SignalStop:
-    """SIGINT/SIGTERM set a flag that the loop checks at frame boundaries."""
-
-    def __init__(self):
-        self.signum: int | None = None
-        self._old = {}
-
-    def __enter__(self):
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            try:
-                self._old[sig] = signal.signal(sig, self._handle)
-            except ValueError:      # not the main thread: leave signals alone
-                pass
-        return self
-
-    def _handle(self, signum, _frame):
-        self.signum = signum
-
-    def __exit__(self, *exc):
-        for sig, old in self._old.items():
-            signal.signal(sig, old)
-
-
 def default_out_dir(scene_name: str) -> Path:
     return Path("runs") / f"{scene_name}-{datetime.now().strftime('%Y%m%d-%H%M%S')}"
 
@@ -91,15 +67,23 @@ def prepare(opts: RunOptions) -> tuple[Simulation, RunInfo]:
 
 
 def fly(sim: Simulation, info: RunInfo, sinks: list[Sink], opts: RunOptions,
-        pacer=None, on_frame: Callable[[Simulation], None] | None = None) -> RunResult:
-    """Run the loop to the end with `sinks` (the recorder first), then write the summary."""
+        pace: float | None = None, keys: bool = False,
+        on_frame: Callable[[Simulation], None] | None = None) -> RunResult:
+    """Run the loop to the end with `sinks` (the recorder first), then write the summary.
+
+    pace: None = as fast as possible; else simulated seconds per wall second (pacer.py). With
+    `keys`, the terminal's keys pause/step/resume/quit (realtime/keys.py)."""
     echo = opts.echo or (lambda s: None)
     out = Path(info.out_dir)
     out.mkdir(parents=True, exist_ok=True)
     rate = sim.scene.physics_rate_hz
-    dividers = [max(1, round(rate / s.rate_hz)) if s.rate_hz else 1 for s in sinks]
+    schedule = [Decimator(rate, s.rate_hz) for s in sinks]
     opened: list[Sink] = []
     figures: dict[str, Any] = {}
+    pacer = None
+    if pace is not None:
+        pacer = Pacer(pace, sim.dt, on_warning=lambda msg: [
+            (echo(f"t = {sim.time_s:7.2f} s  {msg}"), [sk.event(sim.time_s, msg) for sk in opened])])
     wall0 = time.perf_counter()
 
     def log_transition(tr, s):
@@ -113,9 +97,12 @@ def fly(sim: Simulation, info: RunInfo, sinks: list[Sink], opts: RunOptions,
             sink.event(tr.time_s, text)
 
     sim.on_transition.append(log_transition)
-    stop = _SignalStop()
+    stop = StopSignals()
+    key_input = KeyInput() if keys else None
     try:
         with stop:
+            if key_input is not None:
+                key_input.__enter__()
             for sink in sinks:
                 sink.open(info)
                 opened.append(sink)
@@ -124,31 +111,52 @@ def fly(sim: Simulation, info: RunInfo, sinks: list[Sink], opts: RunOptions,
             frame0 = sim.frame()
             for sink in opened:
                 sink.write(frame0)
-            for sink in opened:
                 sink.event(0.0, f"segment 1 '{sim.scene.segments[0].name}' begins")
-            while not sim.done:
-                if stop.signum is not None:
-                    break
-                if pacer is not None:
-                    pacer.wait_next()
+            if pacer is not None:
+                pacer.start()
+            step_once = False
+            while not sim.done and not stop.requested:
+                if key_input is not None:
+                    waiting = pacer is not None and pacer.paused and not step_once
+                    for cmd in key_input.poll(timeout_s=0.05 if waiting else 0.0):
+                        if cmd is KeyCommand.QUIT:
+                            stop.request("quit key")
+                        elif cmd is KeyCommand.TOGGLE_PAUSE and pacer is not None:
+                            pacer.toggle_pause()
+                        elif cmd is KeyCommand.RESUME and pacer is not None:
+                            pacer.resume()
+                        elif cmd is KeyCommand.STEP and pacer is not None:
+                            pacer.pause()
+                            step_once = True
+                    if pacer is not None and pacer.paused and not step_once:
+                        continue
+                    step_once = False
                 sim.step()
                 n = sim.step_count
                 frame = None
-                for sink, div in zip(opened, dividers):
-                    if n % div == 0 or sim.done:
+                for sink, dec in zip(opened, schedule):
+                    if dec.due(n) or sim.done:
                         frame = frame or sim.frame()
                         sink.write(frame)
                 if on_frame is not None:
                     on_frame(sim)
-    except KeyboardInterrupt:
-        stop.signum = signal.SIGINT
+                if pacer is not None:
+                    pacer.wait()
+    except KeyboardInterrupt:          # a second Ctrl-C while a sink hung
+        stop.signal_number = stop.signal_number or signal.SIGINT
+        stop.requested = True
     finally:
-        if stop.signum is not None:
-            status = "interrupted" if stop.signum == signal.SIGINT else "terminated"
-            sim.finish("interrupted", "Ctrl-C (SIGINT)" if status == "interrupted" else "SIGTERM")
-            exit_code = EXIT_CODES[status]
-        else:
-            exit_code = EXIT_CODES.get(sim.outcome.status, 1)
+        if key_input is not None:
+            key_input.__exit__(None, None, None)
+        exit_code = EXIT_CODES.get(sim.outcome.status, 1)
+        if stop.requested and not sim.done:
+            if stop.interrupted:
+                name = signal.Signals(stop.signal_number).name
+                sim.finish("interrupted", f"stopped by {name}")
+                exit_code = stop.exit_code
+            else:
+                sim.finish("interrupted", f"stopped by the user ({stop.reason})")
+                exit_code = 0
         for sink in opened:
             try:
                 figures[sink.name] = sink.close()
