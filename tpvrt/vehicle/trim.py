@@ -1,20 +1,25 @@
-"""Trim: controls and attitude for steady flight at given earth-axis velocities.
+"""Trim: controls and attitude for steady flight at given earth-axis velocities (and turn rate).
 
 Unknowns: the four pilot controls and pitch/roll attitude; residuals: the six body accelerations
-(linear and angular). Solved with scipy's least_squares; a trim whose residual is not small is
-reported as not converged, never passed off as a trim.
+(linear m/s^2 and angular rad/s^2) of the vehicle's own derivative (FCS -> model -> EOM, ground
+contact included when near the ground). Solved with scipy's bounded least_squares from several
+starting points; a trim whose residual is not small is reported as not converged, never passed off
+as a trim. A steady coordinated turn (turn_rate_radps) adds the body rates of a constant heading
+rate at the trimmed attitude.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import least_squares
 
 from .fcs import CONTROL_LIMITS
 from .state import dcm_body_to_ned, make_state
+
+ATTITUDE_LIMIT_RAD = math.pi / 3
 
 
 @dataclass
@@ -26,40 +31,81 @@ class TrimResult:
     residual: float               # max |acceleration| left, m/s^2 or rad/s^2
     converged: bool
     message: str
+    actuators: list[float] = field(default_factory=list)      # FCS units, at the trim controls
+    outputs: dict[str, float] = field(default_factory=dict)   # the model's extra outputs at trim
+    at_limit: list[str] = field(default_factory=list)         # unknowns sitting on their bounds
+
+
+UNKNOWNS = ("lon_norm", "lat_norm", "col_norm", "ped_norm", "theta_rad", "phi_rad")
 
 
 def trim(vehicle, forward_mps: float = 0.0, sideward_mps: float = 0.0, climb_mps: float = 0.0,
-         h_m: float = 10.0, psi_rad: float = 0.0, tol: float = 1e-3) -> TrimResult:
-    """Trim `vehicle` in straight flight: velocity (forward, sideward, climb) in the heading frame."""
+         h_m: float = 10.0, psi_rad: float = 0.0, tol: float = 1e-3, turn_rate_radps: float = 0.0,
+         guess=None, air=None) -> TrimResult:
+    """Trim `vehicle`: velocity (forward, sideward, climb) in the heading frame, optional turn rate.
+
+    `guess` (a TrimResult or [lon, lat, col, ped, theta, phi]) starts the solver, e.g. the previous
+    point of a sweep; `air` (AirData) replaces the vehicle's air data first (density, wind).
+    """
+    if air is not None:
+        vehicle.air = air
     c, s = math.cos(psi_rad), math.sin(psi_rad)
     vn = c * forward_mps - s * sideward_mps
     ve = s * forward_mps + c * sideward_mps
     vd = -climb_mps
-    lo = [a for a, _ in CONTROL_LIMITS] + [-math.pi / 3, -math.pi / 3]
-    hi = [b for _, b in CONTROL_LIMITS] + [math.pi / 3, math.pi / 3]
+    lo = np.array([a for a, _ in CONTROL_LIMITS] + [-ATTITUDE_LIMIT_RAD] * 2)
+    hi = np.array([b for _, b in CONTROL_LIMITS] + [ATTITUDE_LIMIT_RAD] * 2)
 
     def build(x):
-        lon, lat, col, ped, theta, phi = x
+        lon, lat, col, ped, theta, phi = (float(v) for v in x)
         st = make_state(h_m=h_m, phi_rad=phi, theta_rad=theta, psi_rad=psi_rad)
-        # earth velocity into body axes
-        rm = dcm_body_to_ned(*st[6:10])
+        rm = dcm_body_to_ned(*st[6:10])      # earth velocity into body axes
         st[3] = rm[0][0] * vn + rm[1][0] * ve + rm[2][0] * vd
         st[4] = rm[0][1] * vn + rm[1][1] * ve + rm[2][1] * vd
         st[5] = rm[0][2] * vn + rm[1][2] * ve + rm[2][2] * vd
-        return st, [float(lon), float(lat), float(col), float(ped)]
+        if turn_rate_radps:
+            st[10] = -turn_rate_radps * math.sin(theta)
+            st[11] = turn_rate_radps * math.sin(phi) * math.cos(theta)
+            st[12] = turn_rate_radps * math.cos(phi) * math.cos(theta)
+        return st, [lon, lat, col, ped]
 
     def resid(x):
         st, ctrl = build(x)
         d = vehicle.derivative(st, ctrl)
         return np.array(d[3:6] + d[10:13])
 
-    x0 = np.array([0.0, 0.0, 0.5, 0.0, 0.0, 0.0])
+    starts = []
+    if guess is not None:
+        g = guess
+        if isinstance(g, TrimResult):
+            g = list(g.controls) + [g.theta_rad, g.phi_rad]
+        starts.append(np.clip(np.array(g, dtype=float), lo, hi))
     lin = getattr(vehicle.model, "trim_actuators", None)
     if lin is not None:
-        x0[:4] = np.clip(vehicle.fcs.controls_for(lin), lo[:4], hi[:4])
+        x0 = np.zeros(6)
+        x0[:4] = vehicle.fcs.controls_for(lin)
         x0[4], x0[5] = vehicle.model.trim_theta_rad, vehicle.model.trim_phi_rad
-    sol = least_squares(resid, x0, bounds=(lo, hi), xtol=1e-12, ftol=1e-12, gtol=1e-12)
-    st, ctrl = build(sol.x)
-    r = float(np.max(np.abs(resid(sol.x))))
-    return TrimResult(st, ctrl, float(sol.x[4]), float(sol.x[5]), r, bool(r < tol),
-                      "converged" if r < tol else f"not converged: residual {r:.3g}")
+        starts.append(np.clip(x0, lo, hi))
+    starts += [np.array([0.0, 0.0, 0.5, 0.0, 0.0, 0.0]), np.array([0.0, 0.0, 0.3, 0.0, 0.05, 0.0]),
+               np.array([0.0, 0.0, 0.7, 0.0, -0.05, 0.0])]
+    best = None
+    for x0 in starts:
+        sol = least_squares(resid, x0, bounds=(lo, hi), xtol=1e-14, ftol=1e-14, gtol=1e-14,
+                            max_nfev=400)
+        r = float(np.max(np.abs(resid(sol.x))))
+        if best is None or r < best[1]:
+            best = (sol.x, r)
+        if r < tol * 1e-3:
+            break
+    x, r = best
+    st, ctrl = build(x)
+    act = vehicle.fcs.command(ctrl)
+    fn = getattr(vehicle.model, "extra_outputs", None)
+    outputs = dict(fn(st, act, vehicle.air)) if fn else {}
+    span = hi - lo
+    at_limit = [n for n, xi, a, b, w in zip(UNKNOWNS, x, lo, hi, span) if min(xi - a, b - xi) < 1e-6 * w]
+    ok = bool(r < tol and math.isfinite(r))
+    msg = "converged" if ok else f"not converged: residual {r:.3g}"
+    if at_limit:
+        msg += f" ({', '.join(at_limit)} at limit)"
+    return TrimResult(st, ctrl, float(x[4]), float(x[5]), r, ok, msg, act, outputs, at_limit)
