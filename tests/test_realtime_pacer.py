@@ -8,7 +8,8 @@ import time
 
 import pytest
 
-from tpvrt.realtime import Pacer
+from tpvrt.errors import ConfigError
+from tpvrt.realtime import Pacer, parse_pace
 
 TICK_S = 1e-6        # the fake clock advances this much per read, so the pacer's spin terminates
 
@@ -221,3 +222,25 @@ def test_paced_3_s_loop_takes_3_s_of_wall_time():
     assert 0.5 <= stats["achieved_pace"] <= 1.01
     assert stats["lateness_p99_ms"] is not None and stats["drift_ms"] is not None
     json.dumps(stats)
+
+
+@pytest.mark.parametrize("text, pace", [("1", 1.0), ("0.5", 0.5), ("4", 4.0), ("max", None), ("MAX", None)])
+def test_parse_pace(text, pace):
+    assert parse_pace(text) == pace
+
+
+@pytest.mark.parametrize("text", ["0", "-1", "fast", "inf", "nan", ""])
+def test_parse_pace_refuses_with_a_config_error(text):
+    with pytest.raises(ConfigError, match="--pace"):
+        parse_pace(text)
+
+
+def test_wait_next_is_wait_for_loops_that_wait_before_the_step():
+    fake = FakeClock()
+    pacer = make(1.0, 0.01, fake)
+    pacer.start()
+    t0 = fake.now_s
+    for n in range(1, 11):
+        pacer.wait_next()
+        assert abs(fake.now_s - (t0 + n * 0.01)) < 3 * TICK_S
+        fake.work(0.003)

@@ -14,10 +14,28 @@ from pathlib import Path
 
 import pytest
 
-pytestmark = pytest.mark.skipif(
-    importlib.util.find_spec("tpvrt.commands") is None,
-    reason="needs `tpvrt run` (tpvrt/commands.py, the lead's closed loop) which does not exist yet",
-)
+
+
+def run_has_pace_flag() -> bool:
+    """True once `tpvrt run` takes --pace (the real-time loop is wired in)."""
+    import argparse
+    from tpvrt.cli import build_parser
+    for action in build_parser()._actions:
+        if isinstance(action, argparse._SubParsersAction) and "run" in action.choices:
+            return "--pace" in action.choices["run"]._option_string_actions
+    return False
+
+
+pytestmark = [
+    pytest.mark.skipif(
+        importlib.util.find_spec("tpvrt.commands") is None,
+        reason="needs `tpvrt run` (tpvrt/commands.py, the lead's closed loop) which does not exist yet",
+    ),
+    pytest.mark.skipif(
+        importlib.util.find_spec("tpvrt.commands") is not None and not run_has_pace_flag(),
+        reason="`tpvrt run` has no --pace yet: tpvrt.realtime is not wired into the run loop",
+    ),
+]
 
 
 def find_one(root: Path, name: str) -> Path | None:
@@ -36,6 +54,11 @@ def test_ctrl_c_during_a_paced_run_leaves_a_complete_run_folder(tmp_path):
            "--duration", "30", "--out", str(tmp_path)]
     proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=env)
+    # start-up (imports, scene loading) can take seconds on a busy machine: wait until the run
+    # folder appears (sinks open at the start of the loop), then let the paced run go for 3 s
+    t_wait = time.monotonic()
+    while proc.poll() is None and not any(tmp_path.iterdir()) and time.monotonic() - t_wait < 60:
+        time.sleep(0.1)
     time.sleep(3.0)
     assert proc.poll() is None, f"the run ended before the signal:\n{proc.communicate()}"
     proc.send_signal(signal.SIGINT)

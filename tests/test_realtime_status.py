@@ -33,7 +33,7 @@ def make_frame(time_s=12.5, airspeed_kt=40.0, h_ft=35.0, heading_deg=270.0) -> F
 def test_format_status_shows_time_segment_pace_and_key_states():
     pacer = Pacer(1.0, 0.01)
     text = format_status(make_frame(), pacer=pacer)
-    assert "t    12.50 s" in text and "seg 2 accelerate" in text and "pace 1" in text
+    assert "t    12.50 s" in text and "seg 3 accelerate" in text and "pace 1" in text
     assert "V  40.0 kt" in text and "h   35.0 ft" in text and "hdg 270.0" in text
     assert "PAUSED" not in text
     pacer.pause()

@@ -27,6 +27,22 @@ from typing import Any, Callable
 
 import numpy as np
 
+from ..errors import ConfigError
+
+
+def parse_pace(text: str) -> float | None:
+    """A `--pace` flag value: a positive number (1 real time, 0.5 slow motion, 4 faster) or
+    "max" (unpaced, returned as None). Anything else is a ConfigError naming the flag."""
+    if text.strip().lower() == "max":
+        return None
+    try:
+        pace = float(text)
+    except ValueError:
+        pace = float("nan")
+    if not 0.0 < pace < float("inf"):
+        raise ConfigError("--pace", None, None, f"expected a positive number or 'max', got {text!r}")
+    return pace
+
 
 class Pacer:
     """Holds a fixed-step loop to the wall clock. Call `start()` just before the first step and
@@ -145,6 +161,11 @@ class Pacer:
         self._last_wake = wake
         self._track_overrun(wake, overran)
         return lateness
+
+    def wait_next(self) -> float:
+        """The same call as `wait()`, named for loops that wait *before* each step: frame n is
+        then stepped (and sent to live sinks) just after its deadline, never ahead of the wall."""
+        return self.wait()
 
     # -- persistent overrun ---------------------------------------------------------------------
     def _track_overrun(self, wake: float, overran: bool) -> None:

@@ -22,8 +22,9 @@ from ..units import FT_M, KT_MPS, RAD_DEG
 
 
 def format_status(frame: Any, *, pacer: Any = None, paused: bool = False) -> str:
-    """One status line from a sinks.base.Frame (display units: kt, ft, deg) and the pacer."""
-    parts = [f"t {frame.time_s:8.2f} s", f"seg {frame.segment_index} {frame.segment}"]
+    """One status line from a sinks.base.Frame (display units: kt, ft, deg; segments counted from
+    1 as in the run log) and the pacer."""
+    parts = [f"t {frame.time_s:8.2f} s", f"seg {frame.segment_index + 1} {frame.segment}"]
     if pacer is not None:
         if pacer.pace is None:
             pace = "pace max"
