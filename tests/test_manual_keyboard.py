@@ -113,5 +113,11 @@ def test_window_shows_authority(sdl):
     assert not window.show(frame, ("manual", "pilot", "pilot", "manual"))   # same frame time
     box = lambda i: window.surface.get_at((180 + 68 * i + 50, 158))[:3]
     assert box(0) == box(3) == (40, 160, 70) and box(1) == box(2) == (70, 70, 80)
-    # the horizon line is drawn tilted: rows differ left and right of centre
+    # banked right, the horizon's right end stands higher (smaller y) than its left end;
+    # pitched up, it sits below the centre (y 90): derived for phi 0.2, theta 0.05 rad
+    horizon_y = lambda x: [y for y in range(250) if window.surface.get_at((x, y))[:3] == (240, 200, 80)]
+    left, right = horizon_y(40), horizon_y(130)
+    assert left and right
+    assert sum(left) / len(left) == pytest.approx(106.4, abs=2.0)
+    assert sum(right) / len(right) == pytest.approx(88.2, abs=2.0)
     assert window.draws == 1

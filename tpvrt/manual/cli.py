@@ -1,14 +1,14 @@
 """`tpvrt joystick` (list devices, live raw values, observed ranges for a profile) and
-`tpvrt fly SCENE` (fly a scene by hand; the paced run loop itself is tpvrt.commands.fly_scene)."""
+`tpvrt fly SCENE` (fly a scene by hand, paced, through tpvrt.run's loop with a ManualSession)."""
 
 from __future__ import annotations
 
 import argparse
-import importlib
 import math
 import sys
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 from ..errors import ConfigError
 from .input import ManualInput, parse_axes
@@ -16,6 +16,7 @@ from .profile import AXES, Profile, load_profile
 from .takeover import ManualBlender
 
 DEFAULT_PROFILE = "generic-4axis"
+WINDOW_RATE_HZ = 20.0
 
 
 def register(subparsers) -> None:
@@ -38,12 +39,24 @@ def register(subparsers) -> None:
         "fly", help="fly a scene yourself (joystick or keyboard), paced at real time",
         description="Run SCENE paced at real time with manual control of the chosen axes; the "
                     "pilot model flies the others. Without a joystick a small keyboard window "
-                    "opens (keys: see tpvrt/manual/keyboard.py).")
-    f.add_argument("scene", metavar="SCENE")
+                    "opens (keys: see tpvrt/manual/keyboard.py). Writes a run folder as "
+                    "`tpvrt run` does, with the authority per axis in timeseries.csv (auth_*).")
+    f.add_argument("scene", metavar="SCENE", help="scene name (see `tpvrt list`) or path")
     add_manual_arguments(f)
-    commands = _commands()
-    if commands is not None and hasattr(commands, "add_run_options"):
-        commands.add_run_options(f)          # pace and sinks as in `tpvrt run`
+    f.add_argument("--pace", default="1.0", metavar="F|max",
+                   help="simulated seconds per wall second (default 1.0 = real time; max = unpaced)")
+    f.add_argument("--vehicle", help="vehicle name or file (default: the scene's)")
+    f.add_argument("--pilot", help="pilot parameter set for the model-flown axes (default: the scene's)")
+    f.add_argument("--out", type=Path, help="run folder (default: runs/SCENE-TIMESTAMP)")
+    f.add_argument("--duration", type=float, help="time limit in seconds (default: the scene's)")
+    f.add_argument("--seed", type=int, default=0, help="random seed for cue noise (default 0)")
+    f.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    f.add_argument("--rerun", action="store_true", help="also write recording.rrd (rerun)")
+    try:
+        from ..fg.cli import add_fg_options
+        add_fg_options(f)                    # --fg HOST:PORT, --fg-rate, as for the other runs
+    except ImportError:
+        pass
     f.set_defaults(func=fly_command)
 
 
@@ -60,8 +73,8 @@ def add_manual_arguments(parser: argparse.ArgumentParser) -> None:
 
 @dataclass
 class ManualSetup:
-    """What `tpvrt fly` hands to the run loop: make() gives a ManualInput (not yet open) and a
-    ManualBlender to use as in tpvrt/manual/input.py's docstring."""
+    """The validated manual flags: make() gives a ManualInput (not yet open) and a ManualBlender
+    to use as in tpvrt/manual/input.py's docstring (or wrapped in a ManualSession)."""
     profile: Profile
     manual_axes: tuple[str, ...]
     keyboard: bool | str = "auto"
@@ -83,24 +96,79 @@ def manual_setup_from_args(args) -> ManualSetup:
     return ManualSetup(profile, axes, True if args.keyboard else "auto")
 
 
-def fly_command(args) -> int:
-    setup = manual_setup_from_args(args)
-    commands = _commands()
-    run = getattr(commands, "fly_scene", None) if commands is not None else None
-    if run is None:
-        print("tpvrt fly: the paced run loop (tpvrt.commands.fly_scene) is not available in this "
-              "build", file=sys.stderr)
-        return 1
-    return int(run(args, setup) or 0)
-
-
-def _commands():
+def parse_pace(text: str) -> float | None:
+    if text == "max":
+        return None
     try:
-        return importlib.import_module("tpvrt.commands")
-    except ModuleNotFoundError as exc:
-        if exc.name == "tpvrt.commands":
-            return None
-        raise
+        pace = float(text)
+    except ValueError:
+        pace = -1.0
+    if not pace > 0.0:
+        raise ConfigError("--pace", None, None, f"expected a positive number or max, got {text!r}")
+    return pace
+
+
+def fly_command(args) -> int:
+    """Fly SCENE paced: manual axes from the joystick/keyboard, the others by the pilot model."""
+    from ..commands import print_summary
+    from ..recorder import Recorder
+    from ..run import RunOptions, fly, prepare
+    from .session import ManualSession
+
+    setup = manual_setup_from_args(args)
+    pace = parse_pace(args.pace)
+    if args.duration is not None and args.duration <= 0:
+        raise ConfigError("--duration", None, None, "must be a positive number of seconds")
+    opts = RunOptions(args.scene, args.vehicle, args.pilot, args.out, args.duration, args.seed,
+                      plots=not args.no_plots, echo=print)
+    sim, info = prepare(opts)
+    sinks = [Recorder(sim.scene.record_rate_hz)]
+    if getattr(args, "fg", None):
+        from ..fg.cli import sink_from_args
+        sinks.append(sink_from_args(args))
+    if args.rerun:
+        from ..viz.rerun_sink import RerunSink
+        sinks.append(RerunSink(30.0))
+    session = ManualSession(*setup.make())
+    show_every = max(1, round(sim.scene.physics_rate_hz / WINDOW_RATE_HZ))
+    paused = False
+
+    def log(time_s: float, text: str) -> None:
+        print(f"t = {time_s:7.2f} s  {text}")
+        for sink in sinks:
+            sink.event(time_s, text)
+
+    def handle(events) -> None:
+        nonlocal paused
+        for time_s, ev in events:
+            log(time_s, ev.text)
+            if ev.kind == "quit":
+                raise KeyboardInterrupt          # run.fly ends the run as interrupted
+            if ev.kind == "pause":
+                paused = not paused
+            elif ev.kind == "reset":
+                log(time_s, "reset is not available in this run loop; restart `tpvrt fly`")
+
+    def on_frame(s) -> None:
+        handle(session.drain())
+        if s.step_count % show_every == 0:
+            session.show(s.frame())
+        while paused:   # the simulation waits here; the pacer re-anchors after (counted as slip)
+            session.show(s.frame())
+            handle(session.poll_idle(s.time_s))
+            time.sleep(0.02)
+
+    print(f"tpvrt fly: {info.scene_name} | vehicle {info.vehicle_name} | manual "
+          f"{', '.join(setup.manual_axes) or 'none yet'} | pace {args.pace} | -> {info.out_dir}")
+    for ev in session.open():
+        print(f"t = {0.0:7.2f} s  {ev.text}")
+    sim.manual = session
+    try:
+        result = fly(sim, info, sinks, opts, pace=pace, on_frame=on_frame)
+    finally:
+        session.close()
+    print_summary(result.summary, result.out_dir)
+    return result.exit_code
 
 
 # --- tpvrt joystick ---------------------------------------------------------------------------
