@@ -141,12 +141,14 @@ def fly_command(args) -> int:
     def handle(events) -> None:
         nonlocal paused
         for time_s, ev in events:
+            if ev.kind == "pause":
+                paused = not paused
+                log(time_s, ("paused: " if paused else "resumed: ") + ev.text)
+                continue
             log(time_s, ev.text)
             if ev.kind == "quit":
                 raise KeyboardInterrupt          # run.fly ends the run as interrupted
-            if ev.kind == "pause":
-                paused = not paused
-            elif ev.kind == "reset":
+            if ev.kind == "reset":
                 log(time_s, "reset is not available in this run loop; restart `tpvrt fly`")
 
     def on_frame(s) -> None:
