@@ -244,3 +244,17 @@ def test_wait_next_is_wait_for_loops_that_wait_before_the_step():
         pacer.wait_next()
         assert abs(fake.now_s - (t0 + n * 0.01)) < 3 * TICK_S
         fake.work(0.003)
+
+
+def test_pause_before_the_first_frame_counts_from_start():
+    fake = FakeClock()
+    pacer = make(1.0, 0.01, fake)
+    pacer.pause()                                     # e.g. a run that opens paused
+    fake.sleep(2.0)
+    pacer.resume()
+    for _ in range(100):
+        fake.work(0.002)
+        pacer.wait()
+    stats = pacer.stats()
+    assert stats["paused_s"] == pytest.approx(2.0, abs=1e-4)
+    assert stats["achieved_pace"] == pytest.approx(1.0, rel=1e-5) and abs(stats["drift_ms"]) < 0.01

@@ -22,6 +22,7 @@ re-anchors so the next frame is due one period after the resume, with no burst f
 from __future__ import annotations
 
 import time
+from array import array
 from collections import deque
 from typing import Any, Callable
 
@@ -85,7 +86,7 @@ class Pacer:
         self.slip_s = 0.0                # wall time given up by re-anchoring
         self.paused_s = 0.0              # wall time spent paused
         self.last_lateness_s = 0.0
-        self._lateness_s: list[float] = []
+        self._lateness_s = array("d")   # every paced frame's lateness (8 bytes a frame)
         self._t0: float | None = None
         self._last_wake: float | None = None
         self._anchor_wall = 0.0
@@ -202,6 +203,8 @@ class Pacer:
     # -- pause ----------------------------------------------------------------------------------
     def pause(self) -> None:
         """Stop pacing; frames stepped while paused (single steps) are not paced."""
+        if self._t0 is None:
+            self.start()
         if not self.paused:
             self._pause_start = self._clock()
 
@@ -232,7 +235,7 @@ class Pacer:
             sim_running_s = self.frames * self.frame_dt_s
         else:
             sim_running_s = self.paced_frames * self.frame_dt_s
-        lateness_ms = np.asarray(self._lateness_s) * 1e3
+        lateness_ms = np.frombuffer(self._lateness_s, dtype=np.float64) * 1e3
         has_lateness = self.pace is not None and lateness_ms.size > 0
 
         def pct(q: float) -> float | None:
