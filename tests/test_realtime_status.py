@@ -83,3 +83,14 @@ def test_status_sink_in_a_log():
     assert len(lines) == 3
     assert lines[0].startswith("t     0.00 s") and "[    1.00 s] segment 3 decelerate" == lines[1]
     assert lines[2].startswith("t     1.00 s")                # the last status, at close
+
+
+def test_status_sink_shows_pause_on_refresh():
+    out, clock = io.StringIO(), Clock()
+    pacer = Pacer(1.0, 0.01)
+    sink = StatusSink(StatusLine(out, is_tty=True, clock=clock), pacer=pacer)
+    sink.write(make_frame(3.0))
+    pacer.pause()
+    clock.now_s = 1.0
+    sink.refresh()                                 # no frames while paused, the line still says so
+    assert out.getvalue().rsplit("\r", 1)[-1].endswith("PAUSED\x1b[K")

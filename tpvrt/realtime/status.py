@@ -126,6 +126,7 @@ class StatusSink:
         self.pacer = pacer
         self.rate_hz = rate_hz
         self._last_text: str | None = None
+        self._last_frame: Any = None
 
     def open(self, info: Any) -> None:
         from .keys import HELP_TEXT
@@ -133,8 +134,15 @@ class StatusSink:
             self.line.message(f"{info.scene_name}: {HELP_TEXT}")
 
     def write(self, frame: Any) -> None:
+        self._last_frame = frame
         self._last_text = format_status(frame, pacer=self.pacer)
         self.line.update(self._last_text)
+
+    def refresh(self) -> None:
+        """Redraw the last frame with the pacer's current state (call it while paused, when no
+        frames come, so the line shows PAUSED); rate-limited like write()."""
+        if self._last_frame is not None:
+            self.write(self._last_frame)
 
     def event(self, time_s: float, text: str) -> None:
         self.line.message(f"[{time_s:8.2f} s] {text}")
