@@ -1,0 +1,110 @@
+"""`tpvrt trim` and `tpvrt model-report`: the model developer's commands."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from ..errors import ConfigError
+from ..units import KT_MPS
+
+
+def _values(flag: str, spec: str) -> list[float]:
+    from .report import parse_values
+    try:
+        vals = parse_values(spec)
+    except ValueError as exc:
+        raise ConfigError("<command line>", None, flag, f"bad value list {spec!r}: {exc}") from None
+    if not vals:
+        raise ConfigError("<command line>", None, flag, f"no values in {spec!r}")
+    return vals
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("trim", help="trim a vehicle over speeds; optionally export its linear twin",
+                              description="Trim VEHICLE in steady straight flight over a sweep and write "
+                                          "a CSV table and plots; --at/--export-linear writes a linear twin.")
+    p.add_argument("vehicle", help="vehicle name (assets/vehicles/NAME.toml) or path")
+    p.add_argument("--speeds", default=None, help="forward speeds in kt: 0:140:10, 0,40,80 or 60")
+    p.add_argument("--climb", default="0", help="climb rates in ft/min (same forms; default 0)")
+    p.add_argument("--sideward", default="0", help="sideward speeds in kt, + right (default 0)")
+    p.add_argument("--altitude-ft", type=float, default=0.0, help="ISA density altitude (default 0)")
+    p.add_argument("--out", default=None, help="folder for trim.csv and plots")
+    p.add_argument("--data", default=None, help="CSV of trim data to overlay (first column a speed)")
+    p.add_argument("--at", type=float, default=None, help="trim speed (kt) for --export-linear")
+    p.add_argument("--export-linear", default=None, metavar="NAME",
+                   help="write the linear twin about --at as assets/vehicles/NAME.toml (or a .toml path)")
+    p.set_defaults(func=cmd_trim)
+
+    r = subparsers.add_parser("model-report", help="trim sweep, derivatives, modes, responses and Bode plots",
+                              description="Write the model developer's report for VEHICLE into --out: "
+                                          "CSV/JSON, PNG plots and index.md.")
+    r.add_argument("vehicle")
+    r.add_argument("--out", required=True)
+    r.add_argument("--speeds", default="0:140:10", help="trim sweep speeds in kt (default 0:140:10)")
+    r.add_argument("--at", default="0,60,120", help="speeds (kt) for derivatives and responses")
+    r.add_argument("--altitude-ft", type=float, default=0.0)
+    r.add_argument("--data", default=None, help="CSV of trim data to overlay")
+    r.add_argument("--amplitude", type=float, default=0.05, help="step/doublet size, norm (default 0.05)")
+    r.add_argument("--duration-s", type=float, default=6.0)
+    r.set_defaults(func=cmd_report)
+
+
+def cmd_trim(args: argparse.Namespace) -> int:
+    from ..vehicle.trim import trim
+    from ..vehicle.vehicle import load_vehicle
+    from .compare import compare
+    from .export import export_linear
+    from .report import plot_trim, set_altitude, table_columns, trim_sweep, write_csv
+    if args.export_linear and args.at is None:
+        raise ConfigError("<command line>", None, "--export-linear", "needs --at SPEED_KT (the trim point)")
+    if args.speeds is None and args.at is None:
+        args.speeds = "0:140:10"
+    v = load_vehicle(args.vehicle)
+    set_altitude(v, args.altitude_ft)
+    status = 0
+    if args.speeds is not None:
+        rows, _ = trim_sweep(v, _values("--speeds", args.speeds), _values("--climb", args.climb),
+                             _values("--sideward", args.sideward))
+        print(f"{'kt':>6} {'fpm':>6} {'side':>5} {'lon':>7} {'lat':>7} {'col':>6} {'ped':>7} "
+              f"{'theta':>6} {'phi':>6} {'power kW':>9}  status")
+        for r in rows:
+            print(f"{r['forward_kt']:6.1f} {r['climb_fpm']:6.0f} {r['sideward_kt']:5.1f} {r['lon_norm']:7.3f} "
+                  f"{r['lat_norm']:7.3f} {r['col_norm']:6.3f} {r['ped_norm']:7.3f} {r['theta_deg']:6.2f} "
+                  f"{r['phi_deg']:6.2f} {r.get('power_total_kw', float('nan')):9.1f}  {r['message']}")
+        if any(not r["converged"] for r in rows):
+            status = 1
+            print("tpvrt trim: some conditions did not trim (see status)", file=sys.stderr)
+        if args.out:
+            out = Path(args.out)
+            out.mkdir(parents=True, exist_ok=True)
+            write_csv(rows, out / "trim.csv")
+            comp = None
+            if args.data:
+                comp = compare(args.data, table_columns(rows))
+                print(comp.text())
+                (out / "comparison.txt").write_text(comp.text() + "\n")
+            files = plot_trim(rows, out, comp, v.name)
+            print(f"wrote {out / 'trim.csv'} and {', '.join(files)}")
+    if args.at is not None:
+        tr = trim(v, forward_mps=args.at * KT_MPS, h_m=300.0)
+        print(f"trim at {args.at:g} kt: {tr.message}; controls "
+              f"{', '.join(f'{c:.4f}' for c in tr.controls)}; theta {math.degrees(tr.theta_rad):.3f} deg, "
+              f"phi {math.degrees(tr.phi_rad):.3f} deg")
+        if not tr.converged:
+            return 1
+        if args.export_linear:
+            path = export_linear(v, tr, args.export_linear)
+            print(f"wrote linear twin {path}")
+    return status
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from .report import model_report
+    index = model_report(args.vehicle, Path(args.out), _values("--speeds", args.speeds),
+                         _values("--at", args.at), args.data, args.altitude_ft, args.duration_s,
+                         args.amplitude)
+    print(f"wrote {index}")
+    return 0

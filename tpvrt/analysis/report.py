@@ -1,0 +1,298 @@
+"""Trim sweeps and the model report (seed Figs. 22-23): trim table and plots, derivatives and
+modes at chosen speeds, step/doublet responses (nonlinear, linear twin, state space), Bode plots and
+factored transfer functions, one Markdown index to read top to bottom.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..units import FT_M, KT_MPS
+from ..vehicle.atmosphere import isa_density
+from ..vehicle.base import AirData
+from ..vehicle.fcs import CONTROL_NAMES
+from ..vehicle.trim import trim
+from ..vehicle.vehicle import load_vehicle
+from .compare import Comparison, compare
+from .export import export_linear
+from .linearize import linearize
+from .responses import (AXES, bode, control_lags_s, doublet_input, fly, linear_response, step_input,
+                        transfer_function)
+
+FPM_MPS = FT_M / 60.0
+# model extra outputs -> (trim-table column, factor from SI)
+OUTPUT_COLUMNS = {
+    "power_total_w": ("power_total_kw", 1e-3), "power_main_w": ("power_main_kw", 1e-3),
+    "power_tail_w": ("power_tail_kw", 1e-3), "torque_main_nm": ("torque_main_nm", 1.0),
+    "thrust_n": ("thrust_n", 1.0), "tail_thrust_n": ("tail_thrust_n", 1.0),
+    "a1_rad": ("a1_deg", 180 / math.pi), "b1_rad": ("b1_deg", 180 / math.pi),
+    "induced_velocity_mps": ("induced_velocity_mps", 1.0), "inflow_ratio": ("inflow_ratio_norm", 1.0),
+    "tail_induced_velocity_mps": ("tail_induced_velocity_mps", 1.0), "ct": ("ct_norm", 1.0),
+}
+TRIM_PLOTS = (
+    ("trim_controls.png", "pilot controls", ("lon_norm", "lat_norm", "col_norm", "ped_norm")),
+    ("trim_attitude.png", "attitude", ("theta_deg", "phi_deg")),
+    ("trim_power.png", "power and torque", ("power_total_kw", "power_main_kw", "power_tail_kw", "torque_main_nm")),
+    ("trim_flapping.png", "flapping (disc tilt from the shaft)", ("a1_deg", "b1_deg")),
+    ("trim_inflow.png", "inflow and thrust", ("induced_velocity_mps", "inflow_ratio_norm", "thrust_n", "tail_thrust_n")),
+)
+
+
+def parse_values(spec: str) -> list[float]:
+    """'0:140:10' (inclusive range), '0,20,40' (list) or '60' -> floats."""
+    spec = spec.strip()
+    if ":" in spec:
+        parts = [float(p) for p in spec.split(":")]
+        if len(parts) == 2:
+            parts.append(1.0)
+        a, b, step = parts
+        if step <= 0:
+            raise ValueError(f"range step must be positive: {spec!r}")
+        n = int(math.floor((b - a) / step + 1e-9)) + 1
+        return [a + i * step for i in range(max(n, 0))]
+    return [float(p) for p in spec.split(",") if p.strip()]
+
+
+def set_altitude(vehicle, altitude_ft: float) -> None:
+    """Air density of the ISA at `altitude_ft` for everything that follows (trim, responses)."""
+    vehicle.air = AirData(rho_kgpm3=isa_density(altitude_ft * FT_M), wind_ned_mps=vehicle.air.wind_ned_mps)
+
+
+def trim_row(vehicle, tr, forward_kt: float, sideward_kt: float, climb_fpm: float) -> dict:
+    row = {"forward_kt": forward_kt, "sideward_kt": sideward_kt, "climb_fpm": climb_fpm,
+           "converged": int(tr.converged), "residual": tr.residual}
+    for n, c in zip(CONTROL_NAMES, tr.controls):
+        row[n] = c
+    for a, val in zip(vehicle.fcs.actuators, tr.actuators):
+        row[f"{a.name}_{a.unit}"] = val
+    row["theta_deg"] = math.degrees(tr.theta_rad)
+    row["phi_deg"] = math.degrees(tr.phi_rad)
+    for k, val in tr.outputs.items():
+        col, f = OUTPUT_COLUMNS.get(k, (k, 1.0))
+        row[col] = val * f
+    row["message"] = tr.message
+    return row
+
+
+def trim_sweep(vehicle, speeds_kt, climb_fpm=(0.0,), sideward_kt=(0.0,), h_m: float = 300.0):
+    """Trim at every (speed, climb, sideward) combination, each starting from its neighbour."""
+    rows, results = [], []
+    guess = None
+    for c in climb_fpm:
+        for s in sideward_kt:
+            for kt in speeds_kt:
+                tr = trim(vehicle, forward_mps=kt * KT_MPS, sideward_mps=s * KT_MPS, climb_mps=c * FPM_MPS,
+                          h_m=h_m, guess=guess)
+                if tr.converged:
+                    guess = tr
+                rows.append(trim_row(vehicle, tr, kt, s, c))
+                results.append(tr)
+    return rows, results
+
+
+def write_csv(rows: list[dict], path: Path) -> None:
+    keys = list(rows[0])
+    for r in rows[1:]:
+        keys += [k for k in r if k not in keys]
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.9g}" if isinstance(v, float) else v) for k, v in r.items()})
+
+
+def table_columns(rows: list[dict]) -> dict[str, np.ndarray]:
+    """Numeric columns of a trim table, forward_kt first (unconverged rows as NaN)."""
+    cols = {}
+    for k in rows[0]:
+        if k == "message":
+            continue
+        cols[k] = np.array([float(r.get(k, np.nan)) if r["converged"] else np.nan for r in rows])
+    cols["forward_kt"] = np.array([r["forward_kt"] for r in rows], float)
+    return cols
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def plot_trim(rows: list[dict], out: Path, comparison: Comparison | None = None, title: str = "") -> list[str]:
+    """One PNG per group of trim quantities against forward speed; data points overlaid."""
+    plt = _plt()
+    cols = table_columns(rows)
+    x = cols["forward_kt"]
+    files = []
+    for fname, label, names in TRIM_PLOTS:
+        names = [n for n in names if n in cols]
+        if not names:
+            continue
+        fig, axes = plt.subplots(len(names), 1, figsize=(7, 2.0 * len(names) + 0.6), sharex=True, squeeze=False)
+        for ax, n in zip(axes[:, 0], names):
+            ax.plot(x, cols[n], "o-", ms=3, label="model")
+            bad = [r["forward_kt"] for r in rows if not r["converged"]]
+            if bad:
+                ax.plot(bad, [np.nanmean(cols[n]) if np.isfinite(cols[n]).any() else 0] * len(bad), "rx",
+                        label="not converged")
+            cd = comparison.for_model_column(n) if comparison else None
+            if cd is not None:
+                from .compare import parse_column
+                px, pm = parse_column(comparison.x_column), parse_column(n)
+                pdat = parse_column(cd.data_column)
+                xd = cd.x * px[3] / KT_MPS
+                ax.plot(xd, cd.data * pdat[3] / pm[3], "ks", ms=4, mfc="none", label=f"data ({cd.data_column})")
+            ax.set_ylabel(n)
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=7, loc="best")
+        axes[-1, 0].set_xlabel("forward speed (kt)")
+        fig.suptitle(f"{title} trim: {label}")
+        fig.tight_layout()
+        fig.savefig(out / fname, dpi=90)
+        plt.close(fig)
+        files.append(fname)
+    return files
+
+
+def plot_responses(vehicle, twin, tr, trt, ls, out: Path, tag: str, amplitude: float = 0.05,
+                   duration_s: float = 6.0) -> tuple[list[str], dict]:
+    """Steps and doublets in each primary axis: nonlinear, linear twin and state space overlaid."""
+    plt = _plt()
+    files, figures = [], {}
+    lags = control_lags_s(vehicle)
+    for axis, control, output in AXES:
+        fig, axes = plt.subplots(2, 2, figsize=(10, 5.5), sharex=True)
+        for col, (kind, fn) in enumerate((("step", step_input(control, amplitude)),
+                                          ("doublet", doublet_input(control, amplitude)))):
+            a = fly(vehicle, tr, fn, duration_s)
+            b = fly(twin, trt, fn, duration_s)
+            c = linear_response(ls, fn, duration_s, lags_s=lags)
+            att = {"pitch": "theta_rad", "roll": "phi_rad", "heave": "h_m", "yaw": "psi_rad"}[axis]
+            for row, name in enumerate((output, att)):
+                ax = axes[row, col]
+                ax.plot(a.t_s, a.of(name), label=f"{vehicle.name} (nonlinear)")
+                ax.plot(b.t_s, b.of(name), "--", label=f"{twin.name} (linear twin)")
+                if name != "h_m":
+                    ax.plot(c.t_s, c.of(name), ":", label="state space (A, B)")
+                ax.set_ylabel(f"d{name}")
+                ax.grid(True, alpha=0.3)
+            axes[0, col].set_title(f"{control} {kind} {amplitude:+g}")
+            peak = float(np.max(np.abs(a.of(output)))) or 1.0
+            figures[f"{axis}_{kind}"] = {"peak_nonlinear": peak,
+                                         "max_diff_twin_rel": float(np.max(np.abs(a.of(output) - b.of(output)))) / peak}
+        axes[0, 0].legend(fontsize=7)
+        for ax in axes[1]:
+            ax.set_xlabel("time (s)")
+        fig.suptitle(f"{vehicle.name} at {tag}: {axis} axis")
+        fig.tight_layout()
+        fname = f"response_{tag}_{axis}.png"
+        fig.savefig(out / fname, dpi=90)
+        plt.close(fig)
+        files.append(fname)
+    return files, figures
+
+
+def plot_bode(ls, out: Path, tag: str, title: str) -> tuple[str, list[dict]]:
+    plt = _plt()
+    fig, axes = plt.subplots(2, 4, figsize=(14, 5.5), sharex=True)
+    tfs = []
+    for k, (axis, control, output) in enumerate(AXES):
+        w, mag, ph = bode(ls, output, control)
+        axes[0, k].semilogx(w, mag)
+        axes[1, k].semilogx(w, ph)
+        axes[0, k].set_title(f"{output} / {control}")
+        axes[1, k].set_xlabel("frequency (rad/s)")
+        for ax in axes[:, k]:
+            ax.grid(True, which="both", alpha=0.3)
+        tfs.append(transfer_function(ls, output, control))
+    axes[0, 0].set_ylabel("magnitude (dB)")
+    axes[1, 0].set_ylabel("phase (deg)")
+    fig.suptitle(f"{title}: Bode, primary axes")
+    fig.tight_layout()
+    fname = f"bode_{tag}.png"
+    fig.savefig(out / fname, dpi=90)
+    plt.close(fig)
+    return fname, [t.as_dict() | {"text": t.describe()} for t in tfs]
+
+
+def model_report(vehicle_name: str, out: Path, speeds_kt=None, at_kt=(0.0, 60.0, 120.0),
+                 data_file: str | None = None, altitude_ft: float = 0.0, duration_s: float = 6.0,
+                 amplitude: float = 0.05) -> Path:
+    """Run the whole analysis and write CSV/JSON/PNG and index.md into `out`; returns the index."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    v = load_vehicle(vehicle_name)
+    set_altitude(v, altitude_ft)
+    speeds_kt = list(speeds_kt if speeds_kt is not None else parse_values("0:140:10"))
+    rows, _ = trim_sweep(v, speeds_kt)
+    write_csv(rows, out / "trim.csv")
+    comp = compare(data_file, table_columns(rows)) if data_file else None
+    trim_pngs = plot_trim(rows, out, comp, v.name)
+    md = [f"# Model report: {v.name}", "", f"{v.description}", "",
+          f"Vehicle file `{v.file}`, model kind `{v.kind}`, air density {v.air.rho_kgpm3:.4f} kg/m^3 "
+          f"(ISA {altitude_ft:g} ft).", "", "## Trim sweep (level flight)", "",
+          "Table: [trim.csv](trim.csv).", ""]
+    bad = [r for r in rows if not r["converged"]]
+    md.append(f"{len(rows) - len(bad)} of {len(rows)} trims converged." +
+              (" Not converged: " + ", ".join(f"{r['forward_kt']:g} kt ({r['message']})" for r in bad) if bad else ""))
+    md.append("")
+    md.append("| kt | lon | lat | col | ped | theta deg | phi deg | power kW | a1 deg | b1 deg | v_i m/s |")
+    md.append("|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        md.append("| " + " | ".join(f"{r.get(k, float('nan')):.3g}" for k in (
+            "forward_kt", "lon_norm", "lat_norm", "col_norm", "ped_norm", "theta_deg", "phi_deg",
+            "power_total_kw", "a1_deg", "b1_deg", "induced_velocity_mps")) + " |")
+    md.append("")
+    md += [f"![{p}]({p})" for p in trim_pngs]
+    if comp is not None:
+        (out / "comparison.txt").write_text(comp.text() + "\n")
+        md += ["", "### Comparison with data", "", "```", comp.text(), "```"]
+    summary = {"vehicle": v.name, "trim": rows, "points": {}}
+    for kt in at_kt:
+        tag = f"{kt:g}kt"
+        tr = trim(v, forward_mps=kt * KT_MPS, h_m=300.0)
+        md += ["", f"## {kt:g} kt", ""]
+        if not tr.converged:
+            md.append(f"Trim failed: {tr.message}; no derivatives at this speed.")
+            continue
+        ls = linearize(v, tr)
+        d = ls.as_dict()
+        (out / f"linear_{tag}.json").write_text(json.dumps(d, indent=1))
+        twin_path = export_linear(v, tr, str(out / f"{v.name}-linear-{tag}.toml"))
+        twin = load_vehicle(str(twin_path))
+        twin.air = v.air
+        trt = trim(twin, forward_mps=kt * KT_MPS, h_m=300.0)
+        md += [f"Trim: theta {math.degrees(tr.theta_rad):.2f} deg, phi {math.degrees(tr.phi_rad):.2f} deg, "
+               f"controls {', '.join(f'{n} {c:.3f}' for n, c in zip(CONTROL_NAMES, tr.controls))}; "
+               f"derivatives and A, B: [linear_{tag}.json](linear_{tag}.json); linear twin "
+               f"[{twin_path.name}]({twin_path.name}).", "", "### Modes", "",
+               "| eigenvalue | mode | wn rad/s | zeta | time constant s | period s |", "|---|---|---|---|---|---|"]
+        for m in ls.modes():
+            md.append(f"| {m.eigenvalue.real:.4f} {m.eigenvalue.imag:+.4f}j | {m.name} | {m.wn_radps:.3f} | "
+                      f"{m.zeta:.3f} | {'' if m.time_constant_s is None else f'{m.time_constant_s:.2f}'} | "
+                      f"{'' if m.period_s is None else f'{m.period_s:.1f}'} |")
+        der = d["derivatives"]
+        keys = ("Xu", "Xw", "Xq", "Zu", "Zw", "Mu", "Mw", "Mq", "Yv", "Yp", "Lv", "Lp", "Lr", "Nv", "Np", "Nr",
+                "Z_col_norm", "M_lon_norm", "L_lat_norm", "N_ped_norm")
+        md += ["", "### Key derivatives (mass/inertia-normalised, SI)", "", "| derivative | value | unit |",
+               "|---|---|---|"] + [f"| {k} | {der[k]['value']:.4g} | {der[k]['unit']} |" for k in keys if k in der]
+        pngs, figs = plot_responses(v, twin, tr, trt, ls, out, tag, amplitude, duration_s)
+        bode_png, tfs = plot_bode(ls, out, tag, f"{v.name} at {kt:g} kt")
+        (out / f"transfer_functions_{tag}.json").write_text(json.dumps(tfs, indent=1))
+        md += ["", f"### Responses to {amplitude:g} control steps and doublets", "",
+               "Solid: nonlinear; dashed: linear twin; dotted: state space (A, B with the actuator lags)."]
+        md += [f"![{p}]({p})" for p in pngs]
+        md += ["", "### Frequency responses and factored transfer functions", "", f"![{bode_png}]({bode_png})", ""]
+        md += [f"- `{t['text']}`" for t in tfs]
+        summary["points"][tag] = {"modes": d["eigenvalues"], "responses": figs,
+                                  "transfer_functions": tfs, "twin": twin_path.name}
+    (out / "report.json").write_text(json.dumps(summary, indent=1, default=float))
+    index = out / "index.md"
+    index.write_text("\n".join(md) + "\n")
+    return index
