@@ -33,11 +33,11 @@ def make_frame(time_s=12.5, airspeed_kt=40.0, h_ft=35.0, heading_deg=270.0) -> F
 def test_format_status_shows_time_segment_pace_and_key_states():
     pacer = Pacer(1.0, 0.01)
     text = format_status(make_frame(), pacer=pacer)
-    assert "t    12.50 s" in text and "seg 3 accelerate" in text and "pace 1" in text
-    assert "V  40.0 kt" in text and "h   35.0 ft" in text and "hdg 270.0" in text
-    assert "PAUSED" not in text
+    assert text.startswith("t   12.50 s  seg 3 accelerate  pace 1 late 0.00 ms  ")
+    assert text.endswith(" 40.0 kt   35.0 ft hdg 270")
+    assert len(text) < 80 and "PAUSED" not in text
     pacer.pause()
-    assert format_status(make_frame(), pacer=pacer).endswith("PAUSED")
+    assert format_status(make_frame(), pacer=pacer).startswith("t   12.50 s PAUSED  seg")
     assert "pace max" in format_status(make_frame(), pacer=Pacer(None, 0.01))
 
 
@@ -81,8 +81,8 @@ def test_status_sink_in_a_log():
     assert sink.close() == {}
     lines = out.getvalue().splitlines()
     assert len(lines) == 3
-    assert lines[0].startswith("t     0.00 s") and "[    1.00 s] segment 3 decelerate" == lines[1]
-    assert lines[2].startswith("t     1.00 s")                # the last status, at close
+    assert lines[0].startswith("t    0.00 s  seg") and "[    1.00 s] segment 3 decelerate" == lines[1]
+    assert lines[2].startswith("t    1.00 s  seg")                # the last status, at close
 
 
 def test_status_sink_shows_pause_on_refresh():
@@ -93,4 +93,4 @@ def test_status_sink_shows_pause_on_refresh():
     pacer.pause()
     clock.now_s = 1.0
     sink.refresh()                                 # no frames while paused, the line still says so
-    assert out.getvalue().rsplit("\r", 1)[-1].endswith("PAUSED\x1b[K")
+    assert out.getvalue().rsplit("\r", 1)[-1].startswith("t    3.00 s PAUSED  seg")

@@ -23,27 +23,21 @@ from ..units import FT_M, KT_MPS, RAD_DEG
 
 def format_status(frame: Any, *, pacer: Any = None, paused: bool = False) -> str:
     """One status line from a sinks.base.Frame (display units: kt, ft, deg; segments counted from
-    1 as in the run log) and the pacer."""
-    parts = [f"t {frame.time_s:8.2f} s", f"seg {frame.segment_index + 1} {frame.segment}"]
+    1 as in the run log) and the pacer. PAUSED comes first, so a narrow terminal still shows it."""
+    paused = paused or (pacer is not None and pacer.paused)
+    parts = [f"t {frame.time_s:7.2f} s" + (" PAUSED" if paused else ""),
+             f"seg {frame.segment_index + 1} {frame.segment}"]
     if pacer is not None:
-        if pacer.pace is None:
-            pace = "pace max"
-        else:
-            pace = f"pace {pacer.pace:g}"
+        pace = "pace max" if pacer.pace is None else f"pace {pacer.pace:g}"
         recent = pacer.recent_pace
         if recent is not None:
             pace += f" ({recent:.2f})"
         if pacer.pace is not None:
-            pace += f" late {pacer.last_lateness_s * 1e3:5.2f} ms"
+            pace += f" late {pacer.last_lateness_s * 1e3:.2f} ms"
         parts.append(pace)
-        paused = paused or pacer.paused
     heading_deg = math.degrees(frame.psi_rad) % 360.0
-    parts.append(
-        f"V {frame.airspeed_mps / KT_MPS:5.1f} kt  h {frame.h_m / FT_M:6.1f} ft  hdg {heading_deg:5.1f}"
-    )
-    if paused:
-        parts.append("PAUSED")
-    return " | ".join(parts)
+    parts.append(f"{frame.airspeed_mps / KT_MPS:5.1f} kt {frame.h_m / FT_M:6.1f} ft hdg {heading_deg:3.0f}")
+    return "  ".join(parts)
 
 
 class StatusLine:
