@@ -4,7 +4,8 @@ pose read back over the telnet property server.
 Marker `flightgear`; skipped (with the reason) when fgfs, Xvfb or dbus-run-session is missing.
 Bounded to about 5 minutes: loading scenery in software rendering takes 1-3 minutes on two cores.
 Every process it starts runs in its own process group, and every group is killed at the end,
-also on failure. Set TPVRT_FG_SCREENSHOT=PATH to keep the screenshot it takes (imagemagick).
+also on failure. Set TPVRT_FG_ARTIFACTS=DIR to keep fgfs.log, trace.log and the screenshot
+flightgear.png (taken with imagemagick's `import`) there instead of in pytest's tmp_path.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import shutil
 import signal
 import socket
 import subprocess
+import threading
 import time
 from pathlib import Path
 
@@ -45,13 +47,6 @@ def _free_port(kind: int) -> int:
     with socket.socket(socket.AF_INET, kind) as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
-
-
-def _free_display() -> int:
-    for n in range(99, 160):
-        if not Path(f"/tmp/.X{n}-lock").exists() and not Path(f"/tmp/.X11-unix/X{n}").exists():
-            return n
-    raise RuntimeError("no free X display number")
 
 
 def _kill_group(proc: subprocess.Popen) -> None:
@@ -91,23 +86,33 @@ def processes():
 
 
 def test_flightgear_shows_the_streamed_pose(processes, tmp_path):
-    deadline = time.monotonic() + TOTAL_BUDGET_S
-    display = _free_display()
-    udp_port, telnet_port = _free_port(socket.SOCK_DGRAM), _free_port(socket.SOCK_STREAM)
-    env = dict(os.environ, DISPLAY=f":{display}")
+    start = time.monotonic()
+    deadline = start + TOTAL_BUDGET_S
+    out_dir = Path(os.environ.get("TPVRT_FG_ARTIFACTS") or tmp_path)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    trace_file = open(out_dir / "trace.log", "w", buffering=1)
 
-    xvfb = subprocess.Popen(["Xvfb", f":{display}", "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    def trace(text: str) -> None:
+        trace_file.write(f"{time.monotonic() - start:7.1f} s  {text}\n")
+
+    udp_port, telnet_port = _free_port(socket.SOCK_DGRAM), _free_port(socket.SOCK_STREAM)
+    # Xvfb picks a free display itself and writes its number to the pipe (-displayfd)
+    read_fd, write_fd = os.pipe()
+    xvfb = subprocess.Popen(["Xvfb", "-displayfd", str(write_fd), "-screen", "0", "1024x768x24",
+                             "-nolisten", "tcp"], pass_fds=(write_fd,), stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
     processes.append(xvfb)
-    while not Path(f"/tmp/.X11-unix/X{display}").exists():
-        assert xvfb.poll() is None, "Xvfb exited at start"
-        assert time.monotonic() < deadline - 250, "Xvfb did not come up"
-        time.sleep(0.1)
+    os.close(write_fd)
+    with os.fdopen(read_fd) as pipe:
+        display = pipe.readline().strip()         # blocks until Xvfb is ready (or exits: "")
+    assert display.isdigit(), f"Xvfb did not start (exit code {xvfb.poll()})"
+    env = dict(os.environ, DISPLAY=f":{display}")
 
     argv = fglaunch.fgfs_command(PHNL_08L, udp_port, "chase", aircraft="ufo", rate_hz=30, fgfs=FGFS,
                                  telnet_port=telnet_port, geometry="800x600", software_rendering=True,
                                  sound=False, extra=(f"--fg-root={FG_ROOT}",))
-    log_path = tmp_path / "fgfs.log"
+    trace("Xvfb up; starting " + " ".join(argv))
+    log_path = out_dir / "fgfs.log"
     with open(log_path, "wb") as log:
         fg = subprocess.Popen(["dbus-run-session", "--", *argv], stdout=log, stderr=subprocess.STDOUT,
                               stdin=subprocess.DEVNULL, env=env, start_new_session=True)
@@ -121,50 +126,64 @@ def test_flightgear_shows_the_streamed_pose(processes, tmp_path):
                                                alive=lambda: fg.poll() is None)
     except TimeoutError as exc:
         pytest.fail(f"{exc}; fgfs exit code {fg.poll()}; log tail:\n{fg_log_tail()}")
+    trace("property server answers")
     with props:
-        while props.get("/sim/sceneryloaded") != "true":
+        while (loaded := props.get("/sim/sceneryloaded")) != "true":
+            trace(f"/sim/sceneryloaded = {loaded!r}")
             assert fg.poll() is None, f"fgfs exited ({fg.returncode}) while loading:\n{fg_log_tail()}"
             assert time.monotonic() < deadline - 45, "scenery did not load within the time budget"
             time.sleep(2.0)
+        trace("scenery loaded")
         assert props.get("/sim/flight-model") == "null"
 
-        # stream the run at 30 Hz through the real sink, 10 s of simulated time in real time
+        # Stream the run at 30 Hz through the real sink from a thread, in real time, then keep
+        # sending the held pose until told to stop: FlightGear 2020.3 blocks its main loop
+        # (and so the property server) on the native-fdm socket when no packet is waiting.
         sink = FlightGearSink([f"127.0.0.1:{udp_port}"], rate_hz=30.0)
         sink.open(run_info())
-        t0 = time.monotonic()
-        n = 0
-        while n <= 300:
-            sink.write(make_frame(**_trajectory(n / 30.0)))
-            n += 1
-            time.sleep(max(0.0, t0 + n / 30.0 - time.monotonic()))
-        # keep sending the held pose until FlightGear has shown it (it reads the newest packet
-        # once per rendered frame, about 1 per second here)
-        held = make_frame(**_trajectory(10.0))
-        want_lat = math.degrees(LocalFrame(PHNL_08L).scene_to_geodetic(held.north_m, held.east_m, held.down_m)[0])
-        read_lat = float("nan")
-        while time.monotonic() < deadline - 30:
-            sink.write(held)
-            read_lat = props.get_float("/position/latitude-deg")
-            if abs(read_lat - want_lat) <= 1e-7 * abs(want_lat):
-                break
-        figures = sink.close()
-        assert figures["send_errors"] == 0 and figures["packets_sent"] >= 301
+        stop_streaming = threading.Event()
 
-        lat_rad, lon_rad, alt_m = LocalFrame(PHNL_08L).scene_to_geodetic(held.north_m, held.east_m, held.down_m)
-        got = {path: props.get_float(path) for path in (
-            "/position/latitude-deg", "/position/longitude-deg", "/position/altitude-ft",
-            "/orientation/roll-deg", "/orientation/pitch-deg", "/orientation/heading-deg")}
-        print("sent:", math.degrees(lat_rad), math.degrees(lon_rad), alt_m / FT_M,
-              math.degrees(held.phi_rad), math.degrees(held.theta_rad), math.degrees(held.psi_rad))
-        print("FlightGear shows:", got)
+        def stream() -> None:
+            t0, n = time.monotonic(), 0
+            while not stop_streaming.is_set():
+                sink.write(make_frame(**_trajectory(n / 30.0)))
+                n += 1
+                time.sleep(max(0.0, t0 + n / 30.0 - time.monotonic()))
 
-        shot = tmp_path / "flightgear.png"
-        if shutil.which("import"):
-            subprocess.run(["import", "-window", "root", str(shot)], env=env, timeout=60,
-                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-            keep = os.environ.get("TPVRT_FG_SCREENSHOT")
-            if keep and shot.exists():
-                shutil.copyfile(shot, keep)
+        streamer = threading.Thread(target=stream, daemon=True)
+        streamer.start()
+        try:
+            time.sleep(10.5)                       # the moving part (6 s) and some of the hold
+            held = make_frame(**_trajectory(10.0))
+            lat_rad, lon_rad, alt_m = LocalFrame(PHNL_08L).scene_to_geodetic(held.north_m, held.east_m,
+                                                                             held.down_m)
+            want_lat = math.degrees(lat_rad)
+            # FlightGear shows the newest packet it read at its last frame (about 1 per second here)
+            while True:
+                read_lat = props.get_float("/position/latitude-deg")
+                trace(f"latitude reads {read_lat!r}, sent {want_lat!r}")
+                if abs(read_lat - want_lat) <= 1e-7 * abs(want_lat):
+                    break
+                assert time.monotonic() < deadline - 30, "FlightGear never showed the held pose"
+            got = {}
+            for path in ("/position/latitude-deg", "/position/longitude-deg", "/position/altitude-ft",
+                         "/orientation/roll-deg", "/orientation/pitch-deg", "/orientation/heading-deg"):
+                got[path] = props.get_float(path)
+                trace(f"{path} = {got[path]!r}")
+            print("sent:", math.degrees(lat_rad), math.degrees(lon_rad), alt_m / FT_M,
+                  math.degrees(held.phi_rad), math.degrees(held.theta_rad), math.degrees(held.psi_rad))
+            print("FlightGear shows:", got)
+            if shutil.which("import"):
+                subprocess.run(["import", "-window", "root", str(out_dir / "flightgear.png")], env=env,
+                               timeout=60, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                trace("screenshot taken")
+        finally:
+            stop_streaming.set()
+            streamer.join(timeout=5.0)
+            figures = sink.close()
+            trace(f"sink figures {figures}")
+    assert figures["send_errors"] == 0 and figures["packets_sent"] >= 301
+    trace_file.close()
 
     # FlightGear converts with single-precision constants: relative error about 5.5e-8
     assert got["/position/latitude-deg"] == pytest.approx(math.degrees(lat_rad), rel=1e-7)

@@ -193,65 +193,87 @@ _FDM_NAMES = tuple(name for name, _, _ in FDM_V24_LAYOUT)
 assert _FDM_NAMES == tuple(f.name for f in dc_fields(FdmPacket))[:-1]
 
 
+_CODES = tuple(code for _, code, n in FDM_V24_LAYOUT for _ in range(n))   # one per packed value
+_COUNT_INDEX = {name: sum(n for _, _, n in FDM_V24_LAYOUT[:i]) for i, (name, _, _) in enumerate(FDM_V24_LAYOUT)}
+_I_ENGINES, _I_TANKS, _I_WHEELS = (_COUNT_INDEX[n] for n in ("num_engines", "num_tanks", "num_wheels"))
+_COUNT_LIMITS = ((_I_ENGINES, MAX_ENGINES), (_I_TANKS, MAX_TANKS), (_I_WHEELS, MAX_WHEELS))
+
+
 class Sanitiser:
-    """Makes a value list safe to send and counts what it had to change."""
+    """Makes packed values safe for FlightGear and counts the values it had to change."""
 
     def __init__(self) -> None:
         self.count = 0
 
-    def floats(self, values):
-        """NaN/inf -> 0.0, finite values beyond float32 -> +-FLT_MAX; ints are left alone."""
+    def fdm_values(self, values) -> list:
+        """All FGNetFDM v24 values (layout order) made packable: NaN/inf -> 0.0, float32 overflow
+        -> +-FLT_MAX (counted), integers clamped to their type, counts to the array sizes."""
+        if len(values) != len(_CODES):
+            raise ValueError(f"FGNetFDM v24 has {len(_CODES)} values, got {len(values)}")
         out = []
-        for v in values:
-            if isinstance(v, float):
+        for v, code in zip(values, _CODES):
+            if code == "I":
+                v = _int_within(v, 0, 0xFFFFFFFF)
+            elif code == "i":
+                v = _int_within(v, -0x80000000, 0x7FFFFFFF)
+            else:
+                v = float(v)
                 if v != v or v in (math.inf, -math.inf):
                     v = 0.0
                     self.count += 1
-                elif v > FLT_MAX or v < -FLT_MAX:
+                elif code == "f" and (v > FLT_MAX or v < -FLT_MAX):
                     v = math.copysign(FLT_MAX, v)
                     self.count += 1
             out.append(v)
+        out[0] = FDM_VERSION
+        for i, top in _COUNT_LIMITS:
+            out[i] = min(out[i], top)
         return out
 
 
-def _clamp_count(n, top: int) -> int:
-    n = int(n)
-    return 0 if n < 0 else top if n > top else n
+def _int_within(v, lo: int, hi: int) -> int:
+    try:
+        return min(max(int(v), lo), hi)
+    except (ValueError, OverflowError):     # NaN or inf in an integer field
+        return 0
 
 
-def pack_fdm(pkt: FdmPacket, sanitiser: Sanitiser | None = None) -> bytes:
-    """Encode a v24 packet (408 bytes). Counts are clamped to FlightGear's array sizes, integer
-    fields are clamped to their ranges, and non-finite floats are replaced (counted in `sanitiser`)."""
-    pkt_counts = (_clamp_count(pkt.num_engines, MAX_ENGINES), _clamp_count(pkt.num_tanks, MAX_TANKS),
-                  _clamp_count(pkt.num_wheels, MAX_WHEELS))
-    values: list = []
-    for name, code, n in FDM_V24_LAYOUT:
-        v = getattr(pkt, name)
-        if name == "version":
-            v = FDM_VERSION
-        elif name == "num_engines":
-            v = pkt_counts[0]
-        elif name == "num_tanks":
-            v = pkt_counts[1]
-        elif name == "num_wheels":
-            v = pkt_counts[2]
-        if n == 1:
-            values.append(_coerce(v, code))
-        else:
-            vs = tuple(v)
-            if len(vs) != n:
-                raise ValueError(f"FdmPacket.{name} needs {n} values, got {len(vs)}")
-            values.extend(_coerce(x, code) for x in vs)
-    san = sanitiser if sanitiser is not None else Sanitiser()
-    return FDM_V24.pack(*san.floats(values))
+_DISCARD = Sanitiser()      # for callers that do not keep the count
 
 
-def _coerce(v, code):
-    if code == "I":
-        return min(max(int(v), 0), 0xFFFFFFFF)
-    if code == "i":
-        return min(max(int(v), -0x80000000), 0x7FFFFFFF)
-    return float(v)
+def pack_fdm_values(values, sanitiser: Sanitiser | None = None) -> bytes:
+    """The 99 FGNetFDM v24 values in layout order -> 408 bytes.
+
+    Fast path: one sum tells that every value is finite, and one struct.pack takes them when the
+    version and counts are in range; anything else goes through `Sanitiser.fdm_values`.
+    """
+    try:
+        total = sum(values)
+        if (total - total == 0.0 and values[0] == FDM_VERSION and values[_I_ENGINES] <= MAX_ENGINES
+                and values[_I_TANKS] <= MAX_TANKS and values[_I_WHEELS] <= MAX_WHEELS):
+            return FDM_V24.pack(*values)
+    except (OverflowError, struct.error, TypeError):
+        pass
+    return FDM_V24.pack(*(sanitiser or _DISCARD).fdm_values(values))
+
+
+def pack_fdm(p: FdmPacket, sanitiser: Sanitiser | None = None) -> bytes:
+    """Encode an FdmPacket as v24 (408 bytes): counts clamped to FlightGear's array sizes,
+    integers to their ranges, non-finite floats replaced (counted in `sanitiser`)."""
+    return pack_fdm_values((
+        FDM_VERSION, p.padding, p.longitude_rad, p.latitude_rad, p.altitude_m,
+        p.agl_m, p.phi_rad, p.theta_rad, p.psi_rad, p.alpha_rad, p.beta_rad,
+        p.phidot_radps, p.thetadot_radps, p.psidot_radps, p.vcas_kt, p.climb_rate_fps,
+        p.v_north_fps, p.v_east_fps, p.v_down_fps, p.v_body_u_fps, p.v_body_v_fps, p.v_body_w_fps,
+        p.a_x_pilot_fps2, p.a_y_pilot_fps2, p.a_z_pilot_fps2, p.stall_warning_norm, p.slip_deg,
+        p.num_engines, *p.eng_state, *p.rpm, *p.fuel_flow_gph, *p.fuel_px_psi, *p.egt_degf,
+        *p.cht_degf, *p.mp_osi, *p.tit, *p.oil_temp_degf, *p.oil_px_psi,
+        p.num_tanks, *p.fuel_quantity_gal,
+        p.num_wheels, *p.wow, *p.gear_pos_norm, *p.gear_steer_norm, *p.gear_compression_norm,
+        p.cur_time_s, p.warp_s, p.visibility_m,
+        p.elevator_norm, p.elevator_trim_tab_norm, p.left_flap_norm, p.right_flap_norm,
+        p.left_aileron_norm, p.right_aileron_norm, p.rudder_norm, p.nose_wheel_norm,
+        p.speedbrake_norm, p.spoilers_norm), sanitiser)
 
 
 def decode_fdm(data: bytes) -> FdmPacket:
@@ -271,9 +293,10 @@ def decode_fdm(data: bytes) -> FdmPacket:
 
 # --- the hot path: one Frame -> bytes ------------------------------------------------------------
 
-_Z4 = (0.0,) * 4
 _Z3 = (0.0,) * 3
-_ENGINE_REST = (0.0,) * (4 * 8)      # fuel_flow .. oil_px: 8 arrays of 4, unknown for our vehicles
+_ENGINE_REST = (0, 0, 0) + (0.0,) * 3 + (0.0,) * (4 * 8)  # eng_state[1:], rpm[1:], fuel_flow..oil_px
+_TANKS_NONE = (0,) + (0.0,) * 4
+_GEAR_POS = {n: (1.0,) * n + (0.0,) * (3 - n) for n in range(4)}      # fixed gear, down
 
 
 def encode_frame(frame, longitude_rad: float, latitude_rad: float, altitude_m: float,
@@ -281,47 +304,37 @@ def encode_frame(frame, longitude_rad: float, latitude_rad: float, altitude_m: f
     """A v24 packet for a tpvrt Frame (SI) at a geodetic position (WGS-84, radians, metres).
 
     Airspeed is sent as calibrated airspeed (the Frame's airspeed is true airspeed; the two agree
-    near sea level, where the scenes are). Rotor rpm is engine 0's rpm (running when turning),
-    wheels are the Frame's ground-contact points (first three), gear fixed down. Controls drive
-    the surface positions: elevator = longitudinal cyclic, ailerons = lateral, rudder = pedals.
+    near sea level, where the scenes are). slip_deg is the sideslip angle, as JSBSim sends it.
+    Rotor rpm is engine 0's rpm (running when turning); wheels are the Frame's ground-contact
+    points (the first three), gear fixed down. Surfaces show the controls: elevator =
+    longitudinal cyclic, ailerons = lateral (right = -left), rudder = pedals.
     """
     f = frame
     rpm = f.rotor_rpm
-    n_eng = 1 if rpm > 0.0 else 0
     wow = f.wow
     n_wheels = len(wow)
     if n_wheels >= 3:
-        n_wheels = 3
-        w0, w1, w2 = int(wow[0]), int(wow[1]), int(wow[2])
+        n_wheels, w0, w1, w2 = 3, wow[0], wow[1], wow[2]
     else:
-        w0 = int(wow[0]) if n_wheels > 0 else 0
-        w1 = int(wow[1]) if n_wheels > 1 else 0
-        w2 = 0
-    gear = (1.0, 1.0, 1.0)[:n_wheels] + (0.0, 0.0, 0.0)[n_wheels:]
+        w0 = n_wheels > 0 and wow[0]
+        w1 = n_wheels > 1 and wow[1]
+        w2 = False
     lat_norm = f.lat_norm
-    live = (longitude_rad, latitude_rad, altitude_m, agl_m,
-            f.phi_rad, f.theta_rad, f.psi_rad, f.alpha_rad, f.beta_rad,
-            f.phidot_radps, f.thetadot_radps, f.psidot_radps,
-            f.airspeed_mps * MPS_KT, f.climb_rate_mps * M_FT,
-            f.vn_mps * M_FT, f.ve_mps * M_FT, f.vd_mps * M_FT,
-            f.u_mps * M_FT, f.v_mps * M_FT, f.w_mps * M_FT,
-            f.ax_pilot_mps2 * M_FT, f.ay_pilot_mps2 * M_FT, f.az_pilot_mps2 * M_FT,
-            0.0, f.beta_rad * RAD_DEG,
-            n_eng, 2 if n_eng else 0, 0, 0, 0, float(rpm), 0.0, 0.0, 0.0)
-    tail = (f.lon_norm, 0.0, 0.0, 0.0, lat_norm, -lat_norm, f.ped_norm, 0.0, 0.0, 0.0)
-    try:
-        total = sum(live[:25]) + rpm + sum(tail)
-        if total - total == 0.0:          # false for NaN and +-inf anywhere in the sum
-            return FDM_V24.pack(FDM_VERSION, 0, *live, *_ENGINE_REST, 0, *_Z4,
-                                n_wheels, w0, w1, w2, *gear, *_Z3, *_Z3,
-                                unix_time_s & 0xFFFFFFFF, 0, 0.0, *tail)
-    except (OverflowError, struct.error, TypeError):
-        pass
-    # slow path: something non-finite or out of float32 range; replace and count it
-    live, tail = sanitiser.floats(live), sanitiser.floats(tail)
-    return FDM_V24.pack(FDM_VERSION, 0, *live, *_ENGINE_REST, 0, *_Z4,
-                        n_wheels, w0, w1, w2, *gear, *_Z3, *_Z3,
-                        unix_time_s & 0xFFFFFFFF, 0, 0.0, *tail)
+    running = rpm > 0.0
+    return pack_fdm_values((
+        FDM_VERSION, 0, longitude_rad, latitude_rad, altitude_m,
+        agl_m, f.phi_rad, f.theta_rad, f.psi_rad, f.alpha_rad, f.beta_rad,
+        f.phidot_radps, f.thetadot_radps, f.psidot_radps,
+        f.airspeed_mps * MPS_KT, f.climb_rate_mps * M_FT,
+        f.vn_mps * M_FT, f.ve_mps * M_FT, f.vd_mps * M_FT,
+        f.u_mps * M_FT, f.v_mps * M_FT, f.w_mps * M_FT,
+        f.ax_pilot_mps2 * M_FT, f.ay_pilot_mps2 * M_FT, f.az_pilot_mps2 * M_FT,
+        0.0, f.beta_rad * RAD_DEG,
+        int(running), 2 if running else 0, *_ENGINE_REST[:3], rpm, *_ENGINE_REST[3:],
+        *_TANKS_NONE,
+        n_wheels, int(w0), int(w1), int(w2), *_GEAR_POS[n_wheels], *_Z3, *_Z3,
+        unix_time_s & 0xFFFFFFFF, 0, 0.0,
+        f.lon_norm, 0.0, 0.0, 0.0, lat_norm, -lat_norm, f.ped_norm, 0.0, 0.0, 0.0), sanitiser)
 
 
 # --- FGNetCtrls ----------------------------------------------------------------------------------
