@@ -1,0 +1,101 @@
+"""`tpvrt trim` and `tpvrt model-report` end to end, and the comparison with a user's CSV."""
+
+import csv
+
+import numpy as np
+import pytest
+
+from tpvrt.analysis.compare import compare
+from tpvrt.analysis.report import parse_values
+from tpvrt.cli import main
+from tpvrt.units import HP_W
+from tpvrt.vehicle.vehicle import load_vehicle
+
+
+def _rows(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def test_parse_values():
+    assert parse_values("0:140:20") == [0, 20, 40, 60, 80, 100, 120, 140]
+    assert parse_values("0,60") == [0.0, 60.0]
+    assert parse_values("60") == [60.0]
+
+
+def test_trim_sweep_writes_table_and_plots(tmp_path, capsys):
+    assert main(["trim", "a109", "--speeds", "0:60:30", "--out", str(tmp_path)]) == 0
+    rows = _rows(tmp_path / "trim.csv")
+    assert [float(r["forward_kt"]) for r in rows] == [0.0, 30.0, 60.0]
+    assert all(r["converged"] == "1" for r in rows)
+    for col in ("lon_norm", "collective_deg", "theta_deg", "power_total_kw", "torque_main_nm", "a1_deg",
+                "induced_velocity_mps"):
+        assert col in rows[0]
+    for png in ("trim_controls.png", "trim_attitude.png", "trim_power.png", "trim_flapping.png", "trim_inflow.png"):
+        assert (tmp_path / png).stat().st_size > 5000
+    assert "converged" in capsys.readouterr().out
+
+
+def test_failed_trim_gives_exit_code_1(tmp_path):
+    assert main(["trim", "a109", "--speeds", "0,260", "--out", str(tmp_path)]) == 1
+    rows = _rows(tmp_path / "trim.csv")
+    assert rows[1]["converged"] == "0" and rows[1]["message"].startswith("not converged")
+
+
+def test_export_linear_twin_loads_by_path(tmp_path):
+    out = tmp_path / "twin.toml"
+    assert main(["trim", "a109", "--at", "0", "--export-linear", str(out)]) == 0
+    tw = load_vehicle(str(out))
+    assert tw.kind == "linear" and tw.fcs.names == load_vehicle("a109").fcs.names
+    assert "Trim point" in out.read_text()
+
+
+def test_committed_twin_is_current():
+    """assets/vehicles/a109-linear.toml was generated from the a109 as it is now."""
+    from tpvrt.analysis.linearize import aero_derivatives
+    from tpvrt.vehicle.trim import trim
+    v = load_vehicle("a109")
+    tw = load_vehicle("a109-linear")
+    der = aero_derivatives(v, trim(v, h_m=300.0))
+    assert np.allclose(np.array(der.stability), np.array(tw.model.a), rtol=1e-6, atol=1e-9)
+    assert np.allclose(der.trim_actuators, tw.model.trim_actuators, atol=1e-9)
+
+
+def test_bad_speed_list_is_a_config_error(capsys):
+    assert main(["trim", "a109", "--speeds", "a:b"]) == 2
+    assert "--speeds" in capsys.readouterr().err
+
+
+def test_comparison_converts_units_and_reports_unmatched(tmp_path):
+    model = {"forward_kt": np.array([0.0, 50.0, 100.0]),
+             "power_total_kw": np.array([480.0, 320.0, 360.0]),
+             "theta_deg": np.array([5.0, 2.0, -0.5])}
+    data = tmp_path / "flight.csv"
+    data.write_text("airspeed_kt,power_total_hp,theta_rad,rotor_noise_db\n"
+                    f"25,{400.0 * 1000 / HP_W},{np.radians(3.5)},80\n"
+                    f"100,{360.0 * 1000 / HP_W + 10},{np.radians(-0.5)},81\n"
+                    f"200,500,0.1,82\n")
+    comp = compare(data, model)
+    p = comp.for_model_column("power_total_kw")
+    assert p is not None and p.unit == "hp"
+    assert p.diff[0] == pytest.approx(0.0, abs=1e-9)
+    assert p.diff[1] == pytest.approx(-10.0, abs=1e-9)
+    assert np.isnan(p.diff[2])                       # outside the model's speed range
+    t = comp.for_model_column("theta_deg")
+    assert t.diff[0] == pytest.approx(0.0, abs=1e-12)
+    assert comp.unmatched == ["rotor_noise_db"]
+    assert "rotor_noise_db" in comp.text()
+
+
+def test_model_report_writes_an_index(tmp_path):
+    data = tmp_path / "data.csv"
+    data.write_text("airspeed_kt,power_total_hp\n0,600\n60,420\n")
+    out = tmp_path / "rep"
+    assert main(["model-report", "a109", "--out", str(out), "--speeds", "0,60", "--at", "0",
+                 "--duration-s", "2", "--data", str(data)]) == 0
+    text = (out / "index.md").read_text()
+    for part in ("## Trim sweep", "### Modes", "roll subsidence", "### Frequency responses", "Comparison with data"):
+        assert part in text
+    for f in ("trim.csv", "linear_0kt.json", "bode_0kt.png", "response_0kt_pitch.png",
+              "transfer_functions_0kt.json", "a109-linear-0kt.toml", "report.json"):
+        assert (out / f).exists(), f
