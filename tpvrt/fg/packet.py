@@ -293,9 +293,8 @@ def decode_fdm(data: bytes) -> FdmPacket:
 
 # --- the hot path: one Frame -> bytes ------------------------------------------------------------
 
-_Z3 = (0.0,) * 3
-_ENGINE_REST = (0, 0, 0) + (0.0,) * 3 + (0.0,) * (4 * 8)  # eng_state[1:], rpm[1:], fuel_flow..oil_px
-_TANKS_NONE = (0,) + (0.0,) * 4
+_Z6 = (0.0,) * 6                                          # gear_steer, gear_compression
+_AFTER_RPM0 = (0.0,) * 3 + (0.0,) * (4 * 8) + (0,) + (0.0,) * 4   # rpm[1:], fuel_flow..oil_px, no tanks
 _GEAR_POS = {n: (1.0,) * n + (0.0,) * (3 - n) for n in range(4)}      # fixed gear, down
 
 
@@ -319,22 +318,32 @@ def encode_frame(frame, longitude_rad: float, latitude_rad: float, altitude_m: f
         w0 = n_wheels > 0 and wow[0]
         w1 = n_wheels > 1 and wow[1]
         w2 = False
-    lat_norm = f.lat_norm
     running = rpm > 0.0
-    return pack_fdm_values((
+    phi, theta, psi, alpha, beta = f.phi_rad, f.theta_rad, f.psi_rad, f.alpha_rad, f.beta_rad
+    phidot, thetadot, psidot = f.phidot_radps, f.thetadot_radps, f.psidot_radps
+    vcas_kt, climb_fps = f.airspeed_mps * MPS_KT, f.climb_rate_mps * M_FT
+    vn, ve, vd = f.vn_mps * M_FT, f.ve_mps * M_FT, f.vd_mps * M_FT
+    u, v, w = f.u_mps * M_FT, f.v_mps * M_FT, f.w_mps * M_FT
+    ax, ay, az = f.ax_pilot_mps2 * M_FT, f.ay_pilot_mps2 * M_FT, f.az_pilot_mps2 * M_FT
+    elevator, aileron, rudder = f.lon_norm, f.lat_norm, f.ped_norm
+    values = (
         FDM_VERSION, 0, longitude_rad, latitude_rad, altitude_m,
-        agl_m, f.phi_rad, f.theta_rad, f.psi_rad, f.alpha_rad, f.beta_rad,
-        f.phidot_radps, f.thetadot_radps, f.psidot_radps,
-        f.airspeed_mps * MPS_KT, f.climb_rate_mps * M_FT,
-        f.vn_mps * M_FT, f.ve_mps * M_FT, f.vd_mps * M_FT,
-        f.u_mps * M_FT, f.v_mps * M_FT, f.w_mps * M_FT,
-        f.ax_pilot_mps2 * M_FT, f.ay_pilot_mps2 * M_FT, f.az_pilot_mps2 * M_FT,
-        0.0, f.beta_rad * RAD_DEG,
-        int(running), 2 if running else 0, *_ENGINE_REST[:3], rpm, *_ENGINE_REST[3:],
-        *_TANKS_NONE,
-        n_wheels, int(w0), int(w1), int(w2), *_GEAR_POS[n_wheels], *_Z3, *_Z3,
+        agl_m, phi, theta, psi, alpha, beta, phidot, thetadot, psidot, vcas_kt, climb_fps,
+        vn, ve, vd, u, v, w, ax, ay, az, 0.0, beta * RAD_DEG,
+        int(running), 2 if running else 0, 0, 0, 0, rpm, *_AFTER_RPM0,
+        n_wheels, int(w0), int(w1), int(w2), *_GEAR_POS[n_wheels], *_Z6,
         unix_time_s & 0xFFFFFFFF, 0, 0.0,
-        f.lon_norm, 0.0, 0.0, 0.0, lat_norm, -lat_norm, f.ped_norm, 0.0, 0.0, 0.0), sanitiser)
+        elevator, 0.0, 0.0, 0.0, aileron, -aileron, rudder, 0.0, 0.0, 0.0)
+    # every other value is a finite constant: these sum to a finite number unless one is NaN/inf
+    live = (longitude_rad + latitude_rad + altitude_m + agl_m + phi + theta + psi + alpha + beta
+            + phidot + thetadot + psidot + vcas_kt + climb_fps + vn + ve + vd + u + v + w
+            + ax + ay + az + rpm + elevator + aileron + rudder)
+    if live - live == 0.0:
+        try:
+            return FDM_V24.pack(*values)
+        except (OverflowError, struct.error):      # beyond float32, or an integer out of range
+            pass
+    return pack_fdm_values(values, sanitiser)
 
 
 # --- FGNetCtrls ----------------------------------------------------------------------------------
