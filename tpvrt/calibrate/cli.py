@@ -46,6 +46,9 @@ def register(subparsers) -> None:
     p.add_argument("--fg-xml", metavar="OUT", help="write a FlightGear wrapper XML ('-': standard output)")
     p.add_argument("--fg-path", help="<path> in the wrapper XML (default: the model file name)")
     p.add_argument("--interactive", action="store_true", help="nudge the model in a pygame window ('s' saves)")
+    p.add_argument("--rrd", type=Path, metavar="FILE", help="write the rerun view (model, scene, grid, axes, "
+                   "human figure) to FILE")
+    p.add_argument("--spawn", action="store_true", help="show the rerun view live in a spawned viewer")
     p.set_defaults(func=run)
 
 
@@ -69,7 +72,7 @@ def edit_from_args(args, cal, raw):
     return cal
 
 
-def placement_from_args(args) -> Placement | None:
+def placement_from_args(args, scene=None) -> Placement | None:
     if args.place and args.scene:
         raise ConfigError("command line", None, "--place", "give either --place or --scene, not both")
     if args.place:
@@ -77,10 +80,9 @@ def placement_from_args(args) -> Placement | None:
         if not (-90 <= lat <= 90 and -180 <= lon <= 180):
             raise ConfigError("command line", None, "--place", f"latitude/longitude out of range: {args.place}")
         return Placement(lat, lon, alt, hdg % 360.0)
-    if args.scene:
-        from ..task.scene import load_scene
+    if scene is not None:
         offset = cm.parse_floats(args.at, 3, "--at") if args.at else (0.0, 0.0, 0.0)
-        return place_in_scene(load_scene(args.scene), args.benchmark, offset, args.heading_offset)
+        return place_in_scene(scene, args.benchmark, offset, args.heading_offset)
     if args.at:
         raise ConfigError("command line", None, "--at", "needs --scene (the offset is from a scene benchmark)")
     return None
@@ -103,19 +105,34 @@ def run(args) -> int:
     if not cal_path.exists():
         print(f"no calibration {cal_path} yet: starting from scale 1, axes {','.join(cal.axes)}, datum at the origin")
     cal = edit_from_args(args, cal, raw)
-    placement = placement_from_args(args)
+    scene = None
+    if args.scene:
+        from ..task.scene import load_scene
+        scene = load_scene(args.scene)
+    placement = placement_from_args(args, scene)
+    view = None
+    if args.rrd or args.spawn:
+        from .view import CalibrationView
+        view = CalibrationView(raw, scene, placement, args.rrd, args.spawn)
+        view.show(cal)
     out_path = args.out or cal_path
     if args.out is not None:
         from dataclasses import replace
         cal = replace(cal, file=os.path.relpath(Path(mesh_path).resolve(), Path(out_path).resolve().parent))
     if args.interactive:
         from .nudge import run_window
-        cal = run_window(cal, raw, lambda c: save(c, out_path, placement))
+        cal = run_window(cal, raw, lambda c: save(c, out_path, placement),
+                         on_change=view.show if view is not None else None)
     print(cm.report(cal, raw))
     if placement is not None:
         print(f"placement: datum at lat {placement.latitude_deg:.7f} lon {placement.longitude_deg:.7f} "
               f"alt {placement.altitude_m:.2f} m heading {placement.heading_deg:.1f} deg"
               + (f" ({placement.scene} {placement.benchmark} + {placement.offset_m})" if placement.scene else ""))
+    if view is not None:
+        view.show(cal)
+        view.close()
+        if args.rrd:
+            print(f"wrote {args.rrd}")
     if args.save:
         for path in save(cal, out_path, placement):
             print(f"saved {path}")

@@ -79,7 +79,7 @@ class NudgeWindow:
         self.done = False
         self.saves = 0
         self.message = "arrows/PgUp/PgDn move, r/f t/g y/h rotate, =/- scale, Shift fine, s save, Esc done"
-        picked = np.linspace(0, len(raw.faces) - 1, min(len(raw.faces), 3000)).astype(int)
+        picked = np.linspace(0, len(raw.faces) - 1, min(len(raw.faces), 1500)).astype(int)
         self.sample = raw.vertices[raw.faces[picked]].reshape(-1, 3)     # triangles for a wireframe
         self.joysticks = [pg.joystick.Joystick(i) for i in range(pg.joystick.get_count())]
         self.clock = pg.time.Clock()
