@@ -49,6 +49,11 @@ def register(subparsers) -> None:
     p.add_argument("--rrd", type=Path, metavar="FILE", help="write the rerun view (model, scene, grid, axes, "
                    "human figure) to FILE")
     p.add_argument("--spawn", action="store_true", help="show the rerun view live in a spawned viewer")
+    p.add_argument("--fg", action="append", default=[], metavar="HOST:PORT",
+                   help="stream the placed pose to FlightGear's native-FDM port (needs --scene or --place)")
+    p.add_argument("--fg-seconds", type=float, default=10.0, metavar="S", help="how long to stream (default 10)")
+    p.add_argument("--fg-telnet", metavar="HOST:PORT",
+                   help="FlightGear's telnet property server: read its ground elevation under the model")
     p.set_defaults(func=run)
 
 
@@ -133,6 +138,8 @@ def run(args) -> int:
         view.close()
         if args.rrd:
             print(f"wrote {args.rrd}")
+    if args.fg or args.fg_telnet:
+        stream_to_flightgear(args, cal, raw, placement)
     if args.save:
         for path in save(cal, out_path, placement):
             print(f"saved {path}")
@@ -145,3 +152,27 @@ def run(args) -> int:
             Path(args.fg_xml).write_text(text)
             print(f"wrote {args.fg_xml}")
     return 0
+
+
+def stream_to_flightgear(args, cal, raw, placement: Placement | None) -> None:
+    """Send the pose for --fg-seconds, then report the height above FlightGear's terrain."""
+    from .fgstream import ground_elevation_m, stream_pose
+    if placement is None:
+        raise ConfigError("command line", None, "--fg", "needs a placement: give --scene or --place")
+    if not args.fg_seconds >= 0:
+        raise ConfigError("command line", None, "--fg-seconds", f"must be zero or more, got {args.fg_seconds}")
+    if args.fg:
+        figures = stream_pose(args.fg, placement, args.fg_seconds)
+        print(f"flightgear: {figures['packets_sent']} packets to {', '.join(figures['destinations'])}"
+              + (f", {figures['send_errors']} send errors ({figures.get('last_error', '')})"
+                 if figures["send_errors"] else ""))
+    if args.fg_telnet:
+        from ..fg.sink import parse_address
+        host, port = parse_address(args.fg_telnet, "--fg-telnet")
+        ground_m = ground_elevation_m(host, port)
+        if ground_m is None:
+            print(f"flightgear: no ground elevation from {host}:{port} (telnet server not answering)")
+        else:
+            lowest_m = placement.altitude_m - float(cal.apply(raw.vertices)[:, 2].max())
+            print(f"flightgear: ground elevation {ground_m:.2f} m; datum {placement.altitude_m - ground_m:.2f} m "
+                  f"and lowest point {lowest_m - ground_m:.2f} m above FlightGear's terrain")
