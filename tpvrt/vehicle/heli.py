@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 from ..config import Table
@@ -67,24 +68,24 @@ class Rotor:
     twist_rad: float
     cd0: float
 
-    @property
+    @cached_property
     def tip_speed_mps(self) -> float:
         return self.omega_radps * self.radius_m
 
-    @property
+    @cached_property
     def area_m2(self) -> float:
         return math.pi * self.radius_m ** 2
 
-    @property
+    @cached_property
     def solidity(self) -> float:
         return self.blades * self.chord_m / (math.pi * self.radius_m)
 
-    @property
+    @cached_property
     def thrust_slope(self) -> float:
         """T = rho * thrust_slope * (w_b - v_i): Omega R a b c R / 4 (m^3/s... per unit density)."""
         return self.tip_speed_mps * self.lift_slope * self.blades * self.chord_m * self.radius_m / 4.0
 
-    @property
+    @cached_property
     def profile_power_per_rho(self) -> float:
         """(1/2)(Cd0 R b c / 4) Omega R: times rho ((Omega R)^2 + 4.6 mu^2) gives profile power."""
         return 0.5 * self.cd0 * self.radius_m * self.blades * self.chord_m / 4.0 * self.tip_speed_mps
