@@ -9,8 +9,9 @@ converted once at load):
   2x2 linear system each evaluation. TPP lag (~1/16 s for the A109) is therefore neglected. The
   dihedral derivatives depend on C_T, so thrust and flapping are solved together by a joint Newton
   iteration on (v_i, T) (a plain fixed point converges slowly or not at all at high speed: the
-  thrust -> C_T -> flap-back -> inflow -> thrust loop gain approaches 1). A fixed iteration count
-  keeps the model a smooth, pure function, so trim and central differences see no iteration noise.
+  thrust -> C_T -> flap-back -> inflow -> thrust loop gain approaches 1). It runs until the thrust
+  step is below 1e-9 of the thrust (quadratic convergence: the error left is ~1e-15), so trim and
+  central differences see no iteration noise; disc tilt is limited to +/-0.35 rad (flapping stops).
 - rotor power = T (v_i - w_r) + profile; T (v_i - w_r) is induced + climb + propulsive (parasite)
   power in one term, so the fuselage drag is not counted twice. Rotor speed is constant; the main
   rotor torque P/Omega acts as yaw moment (rotor turning anticlockwise seen from above, as in
@@ -39,7 +40,7 @@ from functools import cached_property
 from pathlib import Path
 
 from ..config import Table
-from ..units import DEG_RAD, FT_M, HP_W, KT_MPS
+from ..units import DEG_RAD, FT_M, HP_W
 from .base import AirData, MassProperties, register_model
 
 IN_M = 0.0254
@@ -173,7 +174,6 @@ class HeffleyHelicopter:
         self.fin_in_tail_wake = fin_in_tail_wake
         self.passes, self.newton_iterations = passes, newton_iterations
         self.flap_limit_rad = flap_limit_rad
-        self.passes_used = 0
         om, r, e = main.omega_radps, main.radius_m, hinge_offset_m
         # Lock-number term gamma Omega / 16 per unit density
         self._gom16_per_rho = (main.lift_slope * main.chord_m * r ** 4 / blade_inertia_kgm2
@@ -294,7 +294,6 @@ class HeffleyHelicopter:
             step = (j11 * r2 - j21 * r1) / jd
             thrust -= step
             if abs(step) < 1e-9 * (abs(thrust) + 100.0):
-                self.passes_used = k + 1
                 # flapping for the final thrust (the loop's last pass, without the Newton step)
                 ct = thrust * ct_scale
                 sq = math.sqrt(0.5 * abs(ct) + CT_EPS)
@@ -472,4 +471,4 @@ def heffley_from_table(t: Table, mass: MassProperties, file: Path) -> HeffleyHel
     return model
 
 
-__all__ = ["HeffleyHelicopter", "Rotor", "Surface", "ACTUATORS", "OUTPUT_NAMES", "KT_MPS"]
+__all__ = ["HeffleyHelicopter", "Rotor", "Surface", "ACTUATORS", "OUTPUT_NAMES"]
