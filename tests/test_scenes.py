@@ -109,3 +109,14 @@ def test_same_seed_same_time_series_and_noise_changes_it(tmp_path):
     ta, tb, tc = ((p / "timeseries.csv").read_text() for p in (a, b, c))
     assert ta == tb
     assert ta != tc
+
+
+@pytest.mark.parametrize("vehicle", ["a109", "a109-linear"])
+@pytest.mark.parametrize("scene", ["depart-abort", "hover-steps"])
+def test_a109_and_its_linear_twin_fly_the_tasks(scene, vehicle, tmp_path):
+    """The seed's point: the same task flown with the nonlinear model and its linear twin."""
+    summary, cols, _ = fly(scene, tmp_path, "--vehicle", vehicle, "--pilot", "a109-nominal")
+    assert summary["vehicle"] == vehicle
+    assert summary["vehicle_model"] == ("heffley" if vehicle == "a109" else "linear")
+    assert summary["outcome"] == "completed", summary["reason"]
+    assert summary["standards"]["passed"], [c for c in summary["standards"]["checks"] if not c["passed"]]

@@ -18,7 +18,6 @@ from typing import Any, Callable
 
 from . import __version__
 from .pilot.params import load_pilot
-from .plots import phase_plane, time_histories
 from .realtime import Decimator, KeyCommand, KeyInput, Pacer, StopSignals
 from .recorder import Recorder, read_columns
 from .sim import Simulation
@@ -168,6 +167,7 @@ def fly(sim: Simulation, info: RunInfo, sinks: list[Sink], opts: RunOptions,
         try:
             cols = read_columns(out / "timeseries.csv")
             if len(cols.get("time_s", [])) > 1:
+                from .plots import phase_plane, time_histories   # matplotlib: slow to import
                 title = f"{info.scene_name} | {info.vehicle_name} | {info.pilot_name}"
                 time_histories(cols, out, title)
                 phase_plane(cols, out, title)
