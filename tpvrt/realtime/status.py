@@ -18,7 +18,7 @@ import sys
 import time
 from typing import IO, Any, Callable
 
-from ..units import FT_M, KT_MPS, RAD_DEG
+from ..units import FT_M, KT_MPS
 
 
 def format_status(frame: Any, *, pacer: Any = None, paused: bool = False) -> str:

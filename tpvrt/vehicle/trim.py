@@ -14,7 +14,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from .fcs import CONTROL_LIMITS
 from .state import dcm_body_to_ned, make_state
@@ -90,6 +89,7 @@ def trim(vehicle, forward_mps: float = 0.0, sideward_mps: float = 0.0, climb_mps
                np.array([0.0, 0.0, 0.7, 0.0, -0.05, 0.0])]
     best = None
     for x0 in starts:
+        from scipy.optimize import least_squares   # slow to import: only when trimming
         sol = least_squares(resid, x0, bounds=(lo, hi), xtol=1e-14, ftol=1e-14, gtol=1e-14,
                             max_nfev=400)
         r = float(np.max(np.abs(resid(sol.x))))

@@ -9,12 +9,13 @@ Entity tree (world = the scene's local NED, declared RIGHT_HAND_Z_DOWN so up is 
     world/aircraft             aircraft pose per frame (Transform3D: NED position, 3-2-1 attitude)
     world/aircraft/model       aircraft mesh in body axes (static)
     world/trail                the last TRAIL_S seconds of the flight path (LineStrips3D)
-    plots/<group>/<name_unit>  Scalars on the `sim_time` timeline (SERIES below)
+    plots/<group>              Scalars on the `sim_time` timeline, one series per name (SERIES below)
     log/segments, log/events   TextLog: segment transitions (from the frames), sink events
 
 Always saves `recording.rrd` into RunInfo.out_dir; `live` adds a viewer: "spawn" (start a native
 viewer), "connect" (stream to a running one at `connect_url`) or "web" (serve the web viewer on
-127.0.0.1 and print its URL). The file is written even when the RERUN environment variable says
+127.0.0.1 and print its URL) or "serve" (host a gRPC server on 127.0.0.1 for `rerun --connect`).
+A live viewer that cannot be reached costs a few seconds at close, never a hang. The file is written even when the RERUN environment variable says
 "off": recording.rrd is part of every run folder.
 """
 
@@ -25,22 +26,25 @@ import os
 import time
 import uuid
 from collections import deque
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Sequence
+from urllib.parse import quote
 
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
 from ..sinks.base import Frame, RunInfo
-from .scene_geometry import Label, Mesh, SceneGeometry, quaternion_xyzw, scene_geometry
+from .scene_geometry import Label, Mesh, SceneGeometry, quaternion_xyzw, quaternions_xyzw, scene_geometry
 
 APP_ID = "tpvrt"
 TIMELINE = "sim_time"
 RECORDING_NAME = "recording.rrd"
 TRAIL_S = 20.0
-TRAIL_SAMPLE_S = 0.25
-LIVE_MODES = (None, "spawn", "connect", "web")
+TRAIL_SAMPLE_S = 0.25          # trail point spacing; the live trail is re-logged at this period
+PLOT_PERIOD_S = 0.5            # live plots: each group's new rows are sent at this period
+LIVE_MODES = (None, "spawn", "connect", "serve", "web")
 
 WORLD = "world"
 SCENE = "world/scene"
@@ -51,7 +55,7 @@ SEGMENTS_LOG = "log/segments"
 EVENTS_LOG = "log/events"
 
 DEG = 180.0 / math.pi
-# plots/<group>/<name>: (Frame field, scale to the named unit)
+# plots/<group>: series (name with unit, Frame field, scale to the named unit)
 SERIES: dict[str, tuple[tuple[str, str, float], ...]] = {
     "position": (("x_m", "x_m", 1.0), ("y_m", "y_m", 1.0), ("h_m", "h_m", 1.0)),
     "velocity": (("u_mps", "u_mps", 1.0), ("v_mps", "v_mps", 1.0), ("w_mps", "w_mps", 1.0),
@@ -67,19 +71,27 @@ SERIES: dict[str, tuple[tuple[str, str, float], ...]] = {
                     ("az_pilot_mps2", "az_pilot_mps2", 1.0)),
     "segment": (("index", "segment_index", 1.0),),
 }
-SERIES_PATHS = {f"plots/{g}/{name}": (field, scale) for g, items in SERIES.items() for name, field, scale in items}
+GROUPS = tuple(SERIES)          # one entity per group, plots/<group>, a batch of its series per row
 
 
 # ---------------------------------------------------------------- stream and layout
 
-def new_stream(recording_id: str | None = None) -> rr.RecordingStream:
-    """A RecordingStream that is enabled whatever RERUN says (we always want recording.rrd)."""
+@contextmanager
+def _enabled_whatever_env():
+    """rerun disables every stream it creates (the blueprint's too) while RERUN=off is set; the
+    run folder's recording.rrd must exist regardless, so hide the variable while we create ours."""
     saved = os.environ.pop("RERUN", None)
     try:
-        return rr.RecordingStream(APP_ID, recording_id=recording_id or str(uuid.uuid4()))
+        yield
     finally:
         if saved is not None:
             os.environ["RERUN"] = saved
+
+
+def new_stream(recording_id: str | None = None) -> rr.RecordingStream:
+    """A RecordingStream that is enabled whatever RERUN says (we always want recording.rrd)."""
+    with _enabled_whatever_env():
+        return rr.RecordingStream(APP_ID, recording_id=recording_id or str(uuid.uuid4()))
 
 
 def blueprint() -> rrb.Blueprint:
@@ -104,7 +116,8 @@ def blueprint() -> rrb.Blueprint:
 
 def attach_sinks(rec: rr.RecordingStream, rrd_path: Path | None, live: str | None = None,
                  connect_url: str | None = None, grpc_port: int = 9876, web_port: int = 9090) -> str | None:
-    """File sink plus the chosen live sink; returns the viewer URL to print (web), else None."""
+    """File sink plus the chosen live sink; returns what to tell the user (serve: the command to
+    connect a viewer, web: the page's URL), else None."""
     if live not in LIVE_MODES:
         raise ValueError(f"live must be one of {LIVE_MODES}, got {live!r}")
     sinks: list[Any] = []
@@ -116,14 +129,16 @@ def attach_sinks(rec: rr.RecordingStream, rrd_path: Path | None, live: str | Non
         sinks.append(rr.GrpcSink(f"rerun+http://127.0.0.1:{grpc_port}/proxy"))
     elif live == "connect":
         sinks.append(rr.GrpcSink(connect_url))
-    elif live == "web":
+    elif live in ("serve", "web"):
         server = rr.GrpcServerSink(bind_ip="127.0.0.1", port=grpc_port)
         sinks.append(server)
-        rr.serve_web_viewer(web_port=web_port, open_browser=False, connect_to=server.uri)
-        from urllib.parse import quote
-        url = f"http://127.0.0.1:{web_port}/?url={quote(server.uri, safe='')}"
+        url = f"rerun --connect {server.uri}"
+        if live == "web":
+            rr.serve_web_viewer(web_port=web_port, open_browser=False, connect_to=server.uri)
+            url = f"http://127.0.0.1:{web_port}/?url={quote(server.uri, safe='')}"
     if sinks:
-        rec.set_sinks(*sinks, default_blueprint=blueprint())
+        with _enabled_whatever_env():
+            rec.set_sinks(*sinks, default_blueprint=blueprint())
     return url
 
 
@@ -153,8 +168,8 @@ def log_static_scene(rec: rr.RecordingStream, geometry: SceneGeometry) -> None:
         _log_labels(rec, f"{SHIP}/labels", geometry.ship_labels)
     _log_mesh(rec, f"{AIRCRAFT}/model", geometry.aircraft)
     rec.log(TRAIL, rr.LineStrips3D.from_fields(colors=(255, 210, 60, 255), radii=0.25), static=True)
-    for path in SERIES_PATHS:
-        rec.log(path, rr.SeriesLines(names=path.rsplit("/", 1)[1], widths=1.5), static=True)
+    for group, items in SERIES.items():
+        rec.log(f"plots/{group}", rr.SeriesLines(names=[name for name, _, _ in items]), static=True)
 
 
 def _segment_text(index: int, name: str) -> str:
@@ -164,7 +179,13 @@ def _segment_text(index: int, name: str) -> str:
 # ---------------------------------------------------------------- the live sink
 
 class RerunSink:
-    """Sink (tpvrt/sinks/base.py) logging each frame to rerun; see the module docstring."""
+    """Sink (tpvrt/sinks/base.py): keeps its frames and writes recording.rrd in bulk at close;
+    with `live` set, also streams each frame to a viewer as it comes.
+
+    Live cost per frame: the pose(s); every TRAIL_SAMPLE_S the trail; and, round-robin, at most one
+    plot group's buffered rows per frame (send_columns), each group every PLOT_PERIOD_S: rerun's
+    cost is per call, so plots lag by up to half a second and no frame pays for all of them.
+    Without a live viewer, write() only appends the frame."""
 
     name = "rerun"
 
@@ -176,81 +197,111 @@ class RerunSink:
         self.live, self.connect_url = live, connect_url
         self.grpc_port, self.web_port = grpc_port, web_port
         self.trail_s = trail_s
-        self.rec: rr.RecordingStream | None = None
+        self.info: RunInfo | None = None
         self.rrd_path: Path | None = None
         self.viewer_url: str | None = None
+        self.frames: list[Frame] = []
+        self.events: list[tuple[float, str]] = []
+        self._rec: rr.RecordingStream | None = None      # the live stream, when live
         self._ship = False
         self._trail: deque[tuple[float, float, float, float]] = deque()
         self._segment: tuple[int, str] | None = None
-        self._frames = 0
+        self._pending: list[Frame] = []                   # frames whose plot rows are not all sent
+        self._sent: dict[str, int] = {}                   # group -> frames of _pending already sent
+        self._sent_time: dict[str, float] = {}            # group -> sim time of its last send
+        self._next_group = 0
         self._write_s = 0.0
         self._write_max_s = 0.0
 
     def open(self, info: RunInfo) -> None:
-        geometry = scene_geometry(info)
-        self._ship = geometry.ship is not None
-        self.rec = new_stream()
+        self.info = info
         if info.out_dir is not None:
             Path(info.out_dir).mkdir(parents=True, exist_ok=True)
             self.rrd_path = Path(info.out_dir) / RECORDING_NAME
-        self.viewer_url = attach_sinks(self.rec, self.rrd_path, self.live, self.connect_url,
-                                       self.grpc_port, self.web_port)
+        if self.live is None:
+            return
+        geometry = scene_geometry(info)
+        self._ship = geometry.ship is not None
+        self._rec = new_stream()
+        self.viewer_url = attach_sinks(self._rec, None, self.live, self.connect_url, self.grpc_port, self.web_port)
         if self.viewer_url:
-            print(f"rerun web viewer: {self.viewer_url}", flush=True)
-        self.rec.send_property("run", rr.AnyValues(scene=info.scene_name, vehicle=info.vehicle_name,
-                                                   pilot=info.pilot_name))
-        log_static_scene(self.rec, geometry)
+            print(f"rerun viewer: {self.viewer_url}", flush=True)
+        log_static_scene(self._rec, geometry)
 
     def write(self, frame: Frame) -> None:
+        self.frames.append(frame)
+        if self._rec is None:
+            return
         t0 = time.perf_counter()
-        rec = self.rec
+        rec = self._rec
         rec.set_time(TIMELINE, duration=frame.time_s)
         rec.log(AIRCRAFT, rr.Transform3D(
             translation=(frame.north_m, frame.east_m, frame.down_m),
-            quaternion=rr.Quaternion(xyzw=quaternion_xyzw(frame.phi_rad, frame.theta_rad, frame.psi_rad))))
+            quaternion=quaternion_xyzw(frame.phi_rad, frame.theta_rad, frame.psi_rad)))
         if self._ship:
-            rec.log(SHIP, rr.Transform3D(
-                translation=(frame.ship_north_m, frame.ship_east_m, frame.ship_down_m),
-                quaternion=rr.Quaternion(xyzw=quaternion_xyzw(0.0, 0.0, frame.ship_heading_rad))))
+            rec.log(SHIP, rr.Transform3D(translation=(frame.ship_north_m, frame.ship_east_m, frame.ship_down_m),
+                                         quaternion=quaternion_xyzw(0.0, 0.0, frame.ship_heading_rad)))
         self._log_trail(frame)
-        for path, (field, scale) in SERIES_PATHS.items():
-            rec.log(path, rr.Scalars(getattr(frame, field) * scale))
         segment = (frame.segment_index, frame.segment)
         if segment != self._segment:
             rec.log(SEGMENTS_LOG, rr.TextLog(_segment_text(*segment), level=rr.TextLogLevel.INFO))
             self._segment = segment
-        self._frames += 1
+        self._pending.append(frame)
+        group = GROUPS[self._next_group]
+        if frame.time_s - self._sent_time.get(group, -math.inf) >= PLOT_PERIOD_S:
+            self._send_plot_group(group)
+            self._sent_time[group] = frame.time_s
+            self._next_group = (self._next_group + 1) % len(GROUPS)
         dt = time.perf_counter() - t0
         self._write_s += dt
         self._write_max_s = max(self._write_max_s, dt)
 
+    def _send_plot_group(self, group: str) -> None:
+        """Send the rows of one plot group not yet sent; drop frames every group has sent."""
+        start = self._sent.get(group, 0)
+        rows = self._pending[start:]
+        if rows:
+            _send_group(self._rec, group, rows)
+            self._sent[group] = len(self._pending)
+        done = min(self._sent.get(g, 0) for g in GROUPS)
+        if done:
+            del self._pending[:done]
+            for g in GROUPS:
+                self._sent[g] = self._sent.get(g, 0) - done
+
     def _log_trail(self, frame: Frame) -> None:
+        """A new trail point every TRAIL_SAMPLE_S, and only then the trail (the head is the newest point)."""
         trail = self._trail
-        if not trail or frame.time_s - trail[-1][0] >= TRAIL_SAMPLE_S:
-            trail.append((frame.time_s, frame.north_m, frame.east_m, frame.down_m))
-        while trail and frame.time_s - trail[0][0] > self.trail_s:
+        if trail and frame.time_s - trail[-1][0] < TRAIL_SAMPLE_S:
+            return
+        trail.append((frame.time_s, frame.north_m, frame.east_m, frame.down_m))
+        while frame.time_s - trail[0][0] > self.trail_s:
             trail.popleft()
-        points = [p[1:] for p in trail]
-        points.append((frame.north_m, frame.east_m, frame.down_m))
-        self.rec.log(TRAIL, rr.LineStrips3D([points]))
+        self._rec.log(TRAIL, rr.LineStrips3D([np.array([p[1:] for p in trail], np.float32)]))
 
     def event(self, time_s: float, text: str) -> None:
-        if self.rec is None:
-            return
-        self.rec.set_time(TIMELINE, duration=time_s)
-        self.rec.log(EVENTS_LOG, rr.TextLog(text, level=rr.TextLogLevel.INFO))
+        self.events.append((time_s, text))
+        if self._rec is not None:
+            self._rec.set_time(TIMELINE, duration=time_s)
+            self._rec.log(EVENTS_LOG, rr.TextLog(text, level=rr.TextLogLevel.INFO))
 
     def close(self) -> dict[str, Any]:
-        if self.rec is not None:
-            self.rec.flush()
-            self.rec.disconnect()   # writes the rrd footer
-            self.rec = None
-        figures: dict[str, Any] = {"rerun_frames": self._frames}
-        if self._frames:
-            figures["rerun_write_mean_us"] = round(1e6 * self._write_s / self._frames, 1)
-            figures["rerun_write_max_us"] = round(1e6 * self._write_max_s, 1)
-        if self.rrd_path is not None:
+        """Finish the live stream and write recording.rrd (also after Ctrl-C: call it in a finally)."""
+        figures: dict[str, Any] = {"rerun_frames": len(self.frames)}
+        if self._rec is not None:
+            for group in GROUPS:
+                self._send_plot_group(group)
+            figures["rerun_live_delivered"] = _finish(self._rec)
+            self._rec = None
+            n_live = len(self.frames)
+            if n_live:
+                figures["rerun_live_write_mean_us"] = round(1e6 * self._write_s / n_live, 1)
+                figures["rerun_live_write_max_us"] = round(1e6 * self._write_max_s, 1)
+        if self.rrd_path is not None and self.info is not None:
+            t0 = time.perf_counter()
+            log_finished_run(self.frames, self.info, self.rrd_path, events=self.events)
             figures["rerun_recording"] = str(self.rrd_path)
+            figures["rerun_file_write_s"] = round(time.perf_counter() - t0, 3)
         return figures
 
 
@@ -259,7 +310,7 @@ class RerunSink:
 def log_finished_run(frames: Sequence[Frame], info: RunInfo, rrd_path: Path | str | None = None,
                      events: Sequence[tuple[float, str]] = (), live: str | None = None,
                      connect_url: str | None = None, grpc_port: int = 9876, web_port: int = 9090) -> Path | None:
-    """Log a whole finished run with send_columns (every frame; trail at 10 Hz).
+    """Log a whole finished run with send_columns (every frame; the trail every TRAIL_SAMPLE_S).
 
     Writes `rrd_path` (default: RunInfo.out_dir/recording.rrd) and returns it; `live` as for
     RerunSink, e.g. to replay a run folder into a viewer."""
@@ -270,46 +321,72 @@ def log_finished_run(frames: Sequence[Frame], info: RunInfo, rrd_path: Path | st
     rec = new_stream()
     url = attach_sinks(rec, rrd_path, live, connect_url, grpc_port, web_port)
     if url:
-        print(f"rerun web viewer: {url}", flush=True)
+        print(f"rerun viewer: {url}", flush=True)
     log_static_scene(rec, geometry)
     if frames:
         _send_frames(rec, frames, geometry.ship is not None)
     for time_s, text in events:
         rec.set_time(TIMELINE, duration=time_s)
         rec.log(EVENTS_LOG, rr.TextLog(text, level=rr.TextLogLevel.INFO))
-    rec.flush()
-    rec.disconnect()
+    _finish(rec)
     return rrd_path
+
+
+def _finish(rec: rr.RecordingStream, timeout_s: float = 3.0) -> bool:
+    """Flush and close a stream; False when a live viewer could not take the data in time."""
+    ok = True
+    try:
+        rec.flush(timeout_sec=timeout_s)
+    except RuntimeError:
+        ok = False
+    rec.disconnect()      # closes the file with its footer, the gRPC client or server
+    return ok
 
 
 def _column(frames: Sequence[Frame], field: str) -> np.ndarray:
     return np.fromiter((getattr(f, field) for f in frames), dtype=np.float64, count=len(frames))
 
 
+def _sample_rows(t: np.ndarray, period_s: float) -> np.ndarray:
+    """Indices of the frames where a new sample every `period_s` falls (the first frame included)."""
+    rows, last = [], -math.inf
+    for i, ti in enumerate(t):
+        if ti - last >= period_s:
+            rows.append(i)
+            last = ti
+    return np.asarray(rows, dtype=int)
+
+
+def _send_group(rec: rr.RecordingStream, group: str, frames: Sequence[Frame],
+                times: list[rr.TimeColumn] | None = None) -> None:
+    """One plot group's rows for these frames, in one send_columns call."""
+    items = SERIES[group]
+    values = np.column_stack([_column(frames, field) * scale for _, field, scale in items])
+    if times is None:
+        times = [rr.TimeColumn(TIMELINE, duration=_column(frames, "time_s"))]
+    rec.send_columns(f"plots/{group}", indexes=times,
+                     columns=rr.Scalars.columns(scalars=values.reshape(-1)).partition(np.full(len(frames), len(items))))
+
+
 def _send_frames(rec: rr.RecordingStream, frames: Sequence[Frame], ship: bool) -> None:
     t = _column(frames, "time_s")
     times = [rr.TimeColumn(TIMELINE, duration=t)]
     pos = np.column_stack([_column(frames, f) for f in ("north_m", "east_m", "down_m")])
-    quat = quaternion_xyzw(_column(frames, "phi_rad"), _column(frames, "theta_rad"), _column(frames, "psi_rad"))
+    quat = quaternions_xyzw(_column(frames, "phi_rad"), _column(frames, "theta_rad"), _column(frames, "psi_rad"))
     rec.send_columns(AIRCRAFT, indexes=times, columns=rr.Transform3D.columns(translation=pos, quaternion=quat))
     if ship:
         spos = np.column_stack([_column(frames, f) for f in ("ship_north_m", "ship_east_m", "ship_down_m")])
         zeros = np.zeros(len(frames))
-        squat = quaternion_xyzw(zeros, zeros, _column(frames, "ship_heading_rad"))
+        squat = quaternions_xyzw(zeros, zeros, _column(frames, "ship_heading_rad"))
         rec.send_columns(SHIP, indexes=times, columns=rr.Transform3D.columns(translation=spos, quaternion=squat))
-    for path, (field, scale) in SERIES_PATHS.items():
-        rec.send_columns(path, indexes=times, columns=rr.Scalars.columns(scalars=_column(frames, field) * scale))
-    # trail: at 10 Hz, each row the sampled history of the last TRAIL_S seconds plus the head
-    dt_s = float(np.median(np.diff(t))) if len(t) > 1 else 0.1
-    step = max(1, int(round(0.1 / dt_s)))
-    sample = max(1, int(round(TRAIL_SAMPLE_S / dt_s)))
-    rows = np.arange(0, len(frames), step)
+    for group in GROUPS:
+        _send_group(rec, group, frames, times)
+    # trail: as live, a row every TRAIL_SAMPLE_S holding the samples of the last TRAIL_S seconds
+    rows = _sample_rows(t, TRAIL_SAMPLE_S)
     strips = []
-    for i in rows:
-        first = int(np.searchsorted(t, t[i] - TRAIL_S))
-        hist = np.arange(first - first % sample, i, sample)
-        hist = hist[hist >= first]
-        strips.append(np.vstack([pos[hist], pos[i:i + 1]]).astype(np.float32))
+    for j, i in enumerate(rows):
+        first = int(np.searchsorted(t[rows], t[i] - TRAIL_S))
+        strips.append(pos[rows[first:j + 1]].astype(np.float32))
     rec.send_columns(TRAIL, indexes=[rr.TimeColumn(TIMELINE, duration=t[rows])],
                      columns=rr.LineStrips3D.columns(strips=strips).partition(np.ones(len(rows), dtype=int)))
     # segment transitions

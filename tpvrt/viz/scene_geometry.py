@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -141,8 +141,17 @@ def _box(name: str, xs, ys, zs, rgba) -> Mesh:
 
 # ---------------------------------------------------------------- poses
 
-def quaternion_xyzw(phi_rad, theta_rad, psi_rad) -> np.ndarray:
-    """Body -> parent rotation of 3-2-1 Euler angles as (x, y, z, w); scalars or arrays (..., 4)."""
+def quaternion_xyzw(phi_rad: float, theta_rad: float, psi_rad: float) -> tuple[float, float, float, float]:
+    """Body -> parent rotation of 3-2-1 Euler angles as a quaternion (x, y, z, w)."""
+    cf, sf = math.cos(phi_rad / 2), math.sin(phi_rad / 2)
+    ct, st = math.cos(theta_rad / 2), math.sin(theta_rad / 2)
+    cp, sp = math.cos(psi_rad / 2), math.sin(psi_rad / 2)
+    return (sf * ct * cp - cf * st * sp, cf * st * cp + sf * ct * sp,
+            cf * ct * sp - sf * st * cp, cf * ct * cp + sf * st * sp)
+
+
+def quaternions_xyzw(phi_rad: np.ndarray, theta_rad: np.ndarray, psi_rad: np.ndarray) -> np.ndarray:
+    """`quaternion_xyzw` for arrays of angles: (N, 4)."""
     hf, ht, hp = np.asarray(phi_rad) / 2, np.asarray(theta_rad) / 2, np.asarray(psi_rad) / 2
     cf, sf, ct, st, cp, sp = np.cos(hf), np.sin(hf), np.cos(ht), np.sin(ht), np.cos(hp), np.sin(hp)
     return np.stack([sf * ct * cp - cf * st * sp,
@@ -159,10 +168,6 @@ def pose_matrix(north_m: float, east_m: float, down_m: float, phi_rad: float, th
     t[:3, :3] = euler_to_dcm(phi_rad, theta_rad, psi_rad)
     t[:3, 3] = (north_m, east_m, down_m)
     return t
-
-
-def trail_points(history: Sequence[tuple[float, float, float]]) -> np.ndarray:
-    return np.asarray(history, np.float32).reshape(-1, 3)
 
 
 def yaw_matrix(psi_rad: float) -> np.ndarray:
