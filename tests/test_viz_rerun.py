@@ -1,0 +1,183 @@
+"""The rerun sink: recordings made from synthetic frames, read back with rerun's own RrdReader."""
+
+from __future__ import annotations
+
+import math
+import socket
+from collections import defaultdict
+
+import numpy as np
+import pytest
+from rerun.chunk import RrdReader
+
+from tpvrt.viz.demo import FT_M, demo_frames, demo_info
+from tpvrt.viz.rerun_sink import GROUPS, SERIES, RerunSink, log_finished_run
+
+
+def read_rrd(path):
+    """entity path -> {"static": [record batches], "temporal": [record batches]}"""
+    out = defaultdict(lambda: {"static": [], "temporal": []})
+    for chunk in RrdReader(str(path)).store().stream().to_chunks():
+        batch = chunk.to_record_batch()
+        out[chunk.entity_path]["static" if chunk.is_static else "temporal"].append(batch)
+    return out
+
+
+def temporal(rrd, entity, column):
+    """(times in s, values) of one component of an entity, sorted by time."""
+    times, values = [], []
+    for batch in rrd[entity]["temporal"]:
+        if column not in batch.schema.names:
+            continue
+        times += [ns / 1e9 for ns in batch.column("sim_time").cast("int64").to_pylist()]
+        values += batch.column(column).to_pylist()
+    order = np.argsort(times, kind="stable")
+    return np.asarray(times)[order], [values[i] for i in order]
+
+
+def quat_to_dcm(x, y, z, w):
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+@pytest.fixture(scope="module")
+def runway_run(tmp_path_factory):
+    """A depart/abort-like run at 30 Hz through the sink, with RERUN=off set as in CI."""
+    mp = pytest.MonkeyPatch()
+    mp.setenv("RERUN", "off")
+    out = tmp_path_factory.mktemp("runway")
+    frames = demo_frames("runway", duration_s=40.0, rate_hz=30.0)
+    sink = RerunSink()
+    sink.open(demo_info("runway", out))
+    for f in frames:
+        sink.write(f)
+    sink.event(20.0, "pilot: abort called")
+    figures = sink.close()
+    mp.undo()
+    return frames, figures, read_rrd(out / "recording.rrd")
+
+
+def test_recording_has_the_entity_tree(runway_run):
+    frames, figures, rrd = runway_run
+    assert figures["rerun_frames"] == len(frames)
+    expected = {"/world", "/world/scene", "/world/scene/runway", "/world/scene/ground", "/world/scene/labels",
+                "/world/scene/marker_0_bar", "/world/scene/marker_1_bar", "/world/aircraft", "/world/aircraft/model",
+                "/world/trail", "/log/segments", "/log/events", *(f"/plots/{g}" for g in GROUPS)}
+    assert expected <= set(rrd)
+    view = rrd["/world"]["static"][0].column("ViewCoordinates:xyz").to_pylist()[0]
+    assert view == [[3, 6, 2]]     # Right, Back, Down: RIGHT_HAND_Z_DOWN, so -z (up in NED) is up
+
+
+def test_static_scene_logged_once_and_never_over_time(runway_run):
+    _, _, rrd = runway_run
+    for entity in ("/world", "/world/scene", "/world/scene/runway", "/world/scene/ground", "/world/aircraft/model"):
+        rows = sum(b.num_rows for b in rrd[entity]["static"])
+        assert rows == 1, entity
+        assert not rrd[entity]["temporal"], entity
+
+
+def test_aircraft_transform_equals_the_frame_state(runway_run):
+    frames, _, rrd = runway_run
+    times, translations = temporal(rrd, "/world/aircraft", "Transform3D:translation")
+    _, quats = temporal(rrd, "/world/aircraft", "Transform3D:quaternion")
+    assert len(times) == len(frames)
+    i = int(np.argmin(np.abs(times - 14.0)))              # accelerating: nose down, moving east
+    f = min(frames, key=lambda fr: abs(fr.time_s - times[i]))
+    assert abs(f.theta_rad) > math.radians(10)
+    np.testing.assert_allclose(translations[i][0], [f.north_m, f.east_m, f.down_m], atol=1e-3)
+    dcm = quat_to_dcm(*quats[i][0])
+    nose = dcm @ [1.0, 0.0, 0.0]                          # body x in NED: along heading, pitched
+    ct = math.cos(f.theta_rad)
+    np.testing.assert_allclose(nose, [ct * math.cos(f.psi_rad), ct * math.sin(f.psi_rad), -math.sin(f.theta_rad)],
+                               atol=1e-5)
+    right = dcm @ [0.0, 1.0, 0.0]
+    assert right[2] == pytest.approx(math.sin(f.phi_rad) * math.cos(f.theta_rad), abs=1e-5)
+
+
+def test_scalar_series_hold_the_frame_values(runway_run):
+    frames, _, rrd = runway_run
+    for group, items in SERIES.items():
+        times, values = temporal(rrd, f"/plots/{group}", "Scalars:scalars")
+        assert len(times) == len(frames), group
+        got = np.array(values, dtype=float)
+        want = np.array([[getattr(f, field) * scale for _, field, scale in items] for f in frames])
+        np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-4, err_msg=group)
+    names = rrd["/plots/attitude"]["static"][0].column("SeriesLines:names").to_pylist()[0]
+    assert names == ["phi_deg", "theta_deg", "psi_deg"]
+
+
+def test_segment_transitions_and_events_in_the_text_log(runway_run):
+    frames, _, rrd = runway_run
+    times, texts = temporal(rrd, "/log/segments", "TextLog:text")
+    texts = [row[0] for row in texts]
+    starts = [f for i, f in enumerate(frames) if i == 0 or f.segment_index != frames[i - 1].segment_index]
+    assert texts == [f"segment {f.segment_index}: {f.segment}" for f in starts]
+    np.testing.assert_allclose(times, [f.time_s for f in starts], atol=1e-6)
+    assert "accelerate" in texts[1] and "decelerate" in texts[2]
+    _, events = temporal(rrd, "/log/events", "TextLog:text")
+    assert events == [["pilot: abort called"]]
+
+
+def test_course_markers_sit_on_the_runway_at_their_task_positions(runway_run):
+    _, _, rrd = runway_run
+    axis_angle = rrd["/world/scene"]["static"][0].column("Transform3D:rotation_axis_angle").to_pylist()[0][0]
+    assert axis_angle["axis"] == pytest.approx([0, 0, 1]) and axis_angle["angle"] == pytest.approx(math.pi / 2)
+    yaw = quat_to_dcm(0, 0, math.sin(math.pi / 4), math.cos(math.pi / 4))
+    for entity, x_m in (("/world/scene/marker_0_bar", 0.0), ("/world/scene/marker_1_bar", 800 * FT_M)):
+        verts = np.array(rrd[entity]["static"][0].column("Mesh3D:vertex_positions").to_pylist()[0])
+        centre_ned = yaw @ verts.mean(axis=0)
+        assert centre_ned[0] == pytest.approx(0.0, abs=0.5)          # on the centreline (runway 08L: east)
+        assert centre_ned[1] == pytest.approx(x_m, abs=0.5)
+        assert centre_ned[2] <= 0.0                                   # on or above the surface
+
+
+def test_bulk_log_of_a_ship_run(tmp_path):
+    frames = demo_frames("ship", duration_s=10.0, rate_hz=100.0)
+    path = log_finished_run(frames, demo_info("ship", tmp_path), events=[(5.0, "gust")])
+    assert path == tmp_path / "recording.rrd"
+    rrd = read_rrd(path)
+    assert {"/world/ship", "/world/ship/model", "/world/scene/sea", "/world/aircraft"} <= set(rrd)
+    times, translations = temporal(rrd, "/world/ship", "Transform3D:translation")
+    assert len(times) == len(frames)
+    f = frames[700]
+    assert times[700] == pytest.approx(f.time_s)
+    np.testing.assert_allclose(translations[700][0], [f.ship_north_m, f.ship_east_m, f.ship_down_m], atol=1e-3)
+    _, quats = temporal(rrd, "/world/ship", "Transform3D:quaternion")
+    bow = quat_to_dcm(*quats[700][0]) @ [1, 0, 0]
+    np.testing.assert_allclose(bow, [math.cos(f.ship_heading_rad), math.sin(f.ship_heading_rad), 0], atol=1e-6)
+    # the helicopter hovers over the deck: within a few metres horizontally, above it
+    _, heli = temporal(rrd, "/world/aircraft", "Transform3D:translation")
+    rel = np.array(heli[700][0]) - np.array(translations[700][0])
+    assert np.hypot(rel[0], rel[1]) < 5.0 and rel[2] < -10.0
+    _, events = temporal(rrd, "/log/events", "TextLog:text")
+    assert events == [["gust"]]
+    _, trail = temporal(rrd, "/world/trail", "LineStrips3D:strips")
+    assert 0 < len(trail[-1][0]) <= 81
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_live_serve_streams_and_still_writes_the_file(tmp_path):
+    frames = demo_frames("runway", duration_s=5.0, rate_hz=30.0)
+    sink = RerunSink(live="serve", grpc_port=free_port())
+    sink.open(demo_info("runway", tmp_path))
+    assert sink.viewer_url.startswith("rerun --connect rerun+http://127.0.0.1:")
+    for f in frames:
+        sink.write(f)
+    figures = sink.close()
+    assert figures["rerun_live_delivered"] is True
+    assert figures["rerun_live_write_mean_us"] > 0
+    times, _ = temporal(read_rrd(tmp_path / "recording.rrd"), "/plots/position", "Scalars:scalars")
+    assert len(times) == len(frames)
+
+
+def test_unknown_live_mode_is_refused():
+    with pytest.raises(ValueError):
+        RerunSink(live="bogus")
