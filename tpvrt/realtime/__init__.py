@@ -14,16 +14,16 @@ How the run loop uses them together (one thread; every block is called by the lo
                   on_warning=lambda msg: [s.event(sim.time_s, msg) for s in sinks])
     sched = Schedule(rate_hz, {s.name: s.rate_hz for s in sinks})   # StatusSink(pacer=pacer) is one
     with StopSignals() as stop, KeyInput() as keys:   # keys: does nothing when stdin is no TTY
-        step_once = False
+        steps = 0                                # single steps asked for ("sss" = 3)
         while not sim.done and not stop.requested:
-            for cmd in keys.poll(timeout_s=0.05 if pacer.paused and not step_once else 0.0):
+            for cmd in keys.poll(timeout_s=0.05 if pacer.paused and not steps else 0.0):
                 if cmd is KeyCommand.QUIT: stop.request("quit key")
                 elif cmd is KeyCommand.TOGGLE_PAUSE: pacer.toggle_pause()
                 elif cmd is KeyCommand.RESUME: pacer.resume()
-                elif cmd is KeyCommand.STEP: pacer.pause(); step_once = True
-            if stop.requested or (pacer.paused and not step_once):
+                elif cmd is KeyCommand.STEP: pacer.pause(); steps += 1
+            if stop.requested or (pacer.paused and not steps):
                 continue                         # paused: poll() above idled 50 ms
-            step_once = False
+            steps = max(0, steps - 1)
             pacer.wait_next()                    # until frame n's absolute deadline (no wait if paused)
             sim.step(); n = sim.step_count
             for s in sinks:
