@@ -11,6 +11,8 @@ t0 + n / rate:
   cpu               process CPU time / wall time of the loop (time.process_time)
   pacing cpu        cpu minus the step's own cost measured alone: what waiting costs
   overruns          (Pacer only) frames whose step ended after the deadline: no limiter can help
+                    (a stall longer than the catch-up bound re-anchors the Pacer: the slip stays
+                    in its lateness against the ideal schedule; the notes give both)
   load              1-minute load average when the method started (the machine may be shared)
 
 Run:  SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=dummy /work/venv/bin/python tools/bench_pacer.py [--duration 20]
@@ -70,7 +72,7 @@ def loop_pacer(step, rate_hz, frames, spin_s):
         step()
         pacer.wait()
         wakes[n] = time.monotonic()
-    return t0, wakes, pacer.stats()["overruns"]
+    return t0, wakes, pacer.stats()
 
 
 def loop_naive(step, rate_hz, frames):
@@ -100,7 +102,7 @@ def loop_pygame(step, rate_hz, frames, busy):
 def measure(name, run, step, rate_hz, frames, step_cpu_fraction):
     load = os.getloadavg()[0]
     cpu0, wall0 = time.process_time(), time.monotonic()
-    t0, wakes, overruns = run()
+    t0, wakes, pacer_stats = run()
     cpu_fraction = (time.process_time() - cpu0) / (time.monotonic() - wall0)
     period_s = 1.0 / rate_hz
     ideal = t0 + period_s * np.arange(1, frames + 1)
@@ -113,7 +115,8 @@ def measure(name, run, step, rate_hz, frames, step_cpu_fraction):
         "late_max_ms": float(late_ms.max()), "drift_ms": float(late_ms[-1]),
         "jitter_p99_ms": float(np.percentile(jitter_ms, 99)),
         "cpu_pct": 100 * cpu_fraction, "pacing_cpu_pct": 100 * (cpu_fraction - step_cpu_fraction),
-        "overruns": overruns, "load": load,
+        "overruns": pacer_stats["overruns"] if pacer_stats else None, "load": load,
+        "pacer_stats": pacer_stats,
     }
 
 
@@ -161,12 +164,21 @@ def main(argv=None) -> int:
               f"{'cpu':>8}{'pacing cpu':>12}{'overruns':>10}{'load':>6}")
     print(header)
     print(" " * 15 + f"{'ms':>10}{'ms':>9}{'ms':>9}{'ms':>11}{'ms':>9}{'%':>8}{'%':>12}")
+    notes = []
     for name in names:
         r = measure(name, runs[name], step, args.rate, frames, step_cpu_fraction)
+        if r["pacer_stats"]:
+            st = r["pacer_stats"]
+            notes.append(f"{name}: on its own schedule late p50 {st['lateness_p50_ms']:.3f} / p99 "
+                         f"{st['lateness_p99_ms']:.3f} / max {st['lateness_max_ms']:.3f} ms; "
+                         f"{st['reanchors']} re-anchors gave up {st['slip_ms']:.1f} ms (catch-up bound "
+                         f"{st['max_catchup_frames']} frames)")
         print(f"{r['method']:<15}{r['late_p50_ms']:>10.3f}{r['late_p99_ms']:>9.3f}{r['late_max_ms']:>9.3f}"
               f"{r['drift_ms']:>11.3f}{r['jitter_p99_ms']:>9.3f}{r['cpu_pct']:>8.1f}{r['pacing_cpu_pct']:>12.1f}"
               f"{'-' if r['overruns'] is None else r['overruns']:>10}{r['load']:>6.2f}",
               flush=True)
+    for note in notes:
+        print(note)
     return 0
 
 
