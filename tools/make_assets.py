@@ -32,7 +32,7 @@ TARGET_TO_FILE = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]])
 OLIVE = (92, 104, 64, 255)
 GLASS = (70, 120, 170, 255)
 DARK = (40, 40, 44, 255)
-ROTOR_DISC = (60, 60, 60, 70)
+ROTOR_RING = (120, 120, 125, 255)
 RED = (200, 30, 30, 255)
 ASPHALT = (58, 58, 62, 255)
 WHITE = (235, 235, 235, 255)
@@ -72,6 +72,15 @@ def disc(centre, axis, radius: float, thickness: float, rgba, sections: int = 48
     c = np.asarray(centre, float)
     return paint(trimesh.creation.cylinder(radius=radius, segment=[c - a * thickness / 2, c + a * thickness / 2],
                                            sections=sections), rgba)
+
+
+def rotor_ring(centre, axis, radius: float, width: float, rgba) -> trimesh.Trimesh:
+    """A rotor disc drawn as its tip-path ring (outer diameter = rotor diameter): it shows the disc
+    without hiding what is under it (viewers differ in how they blend transparent meshes)."""
+    m = trimesh.creation.annulus(r_min=radius - width, r_max=radius, height=0.04, sections=72)
+    m.apply_transform(trimesh.geometry.align_vectors([0, 0, 1], axis))
+    m.apply_translation(centre)
+    return paint(m, rgba)
 
 
 def ring(centre_xy, r_in: float, r_out: float, z0: float, z1: float, rgba) -> trimesh.Trimesh:
@@ -114,7 +123,7 @@ def frustum(p0, p1, r0: float, r1: float, rgba, sections: int = 16) -> trimesh.T
 def helicopter() -> dict[str, trimesh.Trimesh]:
     """Utility helicopter of the Lynx/A109 class, body axes, origin at the CG.
 
-    Main rotor 12.8 m diameter (hub 2.1 m above the CG), tail rotor 2.2 m on the left of the fin,
+    Main rotor 12.8 m diameter (tip-path ring and blades; hub 2.1 m above the CG), tail rotor 2.2 m on the left of the fin,
     15.1 m overall with rotors turning, skid bottoms 1.7 m below the CG (the vehicle file's contact
     points)."""
     hub = np.array([0.0, 0.0, -2.1])
@@ -127,9 +136,9 @@ def helicopter() -> dict[str, trimesh.Trimesh]:
         "tail_boom": frustum([-2.2, 0.0, -0.45], [-7.4, 0.0, -0.75], 0.5, 0.2, OLIVE),
         "fin": box(-7.9, -6.9, -0.07, 0.07, -2.3, -0.55, OLIVE),
         "stabiliser": box(-6.8, -6.2, -1.1, 1.1, -0.72, -0.62, OLIVE),
-        "main_rotor_disc": disc(hub, [0, 0, 1], 6.4, 0.03, ROTOR_DISC, sections=64),
+        "main_rotor_disc": rotor_ring(hub, [0, 0, 1], 6.4, 0.25, ROTOR_RING),
         "main_rotor_hub": disc(hub, [0, 0, 1], 0.45, 0.25, DARK, sections=16),
-        "tail_rotor_disc": disc([-7.6, -0.3, -1.9], [0, 1, 0], 1.1, 0.03, ROTOR_DISC, sections=32),
+        "tail_rotor_disc": rotor_ring([-7.6, -0.3, -1.9], [0, 1, 0], 1.1, 0.1, ROTOR_RING),
     }
     for k, ang in enumerate((0.0, 90.0)):               # main blades, two straight-through pairs
         a = math.radians(ang + 20.0)

@@ -48,10 +48,11 @@ def demo_frames(kind: str = "runway", duration_s: float = 60.0, rate_hz: float =
 
 def _runway(t: np.ndarray) -> list[Frame]:
     heading = PHNL_08L.heading_rad
-    # along-runway speed: hover 8 s, accelerate 0.12 g, cruise briefly at 45 kt, decelerate, hover
-    v_max, acc = 45.0 * KT_MPS, 0.12 * 9.81
+    # along-runway speed: hover 8 s, accelerate at 2.4 m/s^2 to 45 kt, hold it, decelerate alike,
+    # stopping at x = 800 ft (the endpoint), hover
+    v_max, acc = 45.0 * KT_MPS, 2.4
     t_acc0, t_acc1 = 8.0, 8.0 + v_max / acc
-    t_dec0 = t_acc1 + 0.5
+    t_dec0 = t_acc1 + (800.0 * FT_M - v_max ** 2 / acc) / v_max
     t_dec1 = t_dec0 + v_max / acc
     u = np.clip(np.minimum((t - t_acc0) * acc, v_max), 0.0, None)
     u = np.where(t > t_dec0, np.clip(v_max - (t - t_dec0) * acc, 0.0, None), u)

@@ -94,11 +94,16 @@ def new_stream(recording_id: str | None = None) -> rr.RecordingStream:
         return rr.RecordingStream(APP_ID, recording_id=recording_id or str(uuid.uuid4()))
 
 
-def blueprint() -> rrb.Blueprint:
-    """3D view with a chase camera tracking the aircraft; main time series; the text log."""
-    chase = rrb.EyeControls3D(kind=rrb.Eye3DKind.Orbital, tracking_entity=AIRCRAFT,
-                              position=(-45.0, -25.0, -25.0), look_target=(0.0, 0.0, 0.0),
-                              eye_up=(0.0, 0.0, -1.0))
+def blueprint(heading_rad: float = 0.0) -> rrb.Blueprint:
+    """3D view with a chase camera tracking the aircraft; main time series; the text log.
+
+    The camera starts 30 m behind (along the scene heading), 12 m to the right and 10 m above a
+    point over the scene reference, and keeps that offset as it follows the aircraft model."""
+    c, s = math.cos(heading_rad), math.sin(heading_rad)
+    back_m, right_m, up_m, target_h_m = 30.0, 12.0, 10.0, 10.0
+    eye = (-back_m * c - right_m * s, -back_m * s + right_m * c, -(target_h_m + up_m))
+    chase = rrb.EyeControls3D(kind=rrb.Eye3DKind.Orbital, tracking_entity=f"{AIRCRAFT}/model",
+                              position=eye, look_target=(0.0, 0.0, -target_h_m), eye_up=(0.0, 0.0, -1.0))
     view3d = rrb.Spatial3DView(origin=WORLD, name="scene (NED)", eye_controls=chase)
     plots = rrb.Vertical(
         rrb.Tabs(rrb.TimeSeriesView(origin="plots/position", name="position (task axes) m"),
@@ -115,7 +120,8 @@ def blueprint() -> rrb.Blueprint:
 
 
 def attach_sinks(rec: rr.RecordingStream, rrd_path: Path | None, live: str | None = None,
-                 connect_url: str | None = None, grpc_port: int = 9876, web_port: int = 9090) -> str | None:
+                 connect_url: str | None = None, grpc_port: int = 9876, web_port: int = 9090,
+                 heading_rad: float = 0.0) -> str | None:
     """File sink plus the chosen live sink; returns what to tell the user (serve: the command to
     connect a viewer, web: the page's URL), else None."""
     if live not in LIVE_MODES:
@@ -138,7 +144,7 @@ def attach_sinks(rec: rr.RecordingStream, rrd_path: Path | None, live: str | Non
             url = f"http://127.0.0.1:{web_port}/?url={quote(server.uri, safe='')}"
     if sinks:
         with _enabled_whatever_env():
-            rec.set_sinks(*sinks, default_blueprint=blueprint())
+            rec.set_sinks(*sinks, default_blueprint=blueprint(heading_rad))
     return url
 
 
@@ -152,7 +158,8 @@ def _log_mesh(rec: rr.RecordingStream, path: str, mesh: Mesh) -> None:
 def _log_labels(rec: rr.RecordingStream, path: str, labels: Sequence[Label]) -> None:
     if labels:
         rec.log(path, rr.Points3D([lb.position_m for lb in labels], labels=[lb.text for lb in labels],
-                                  colors=[lb.color for lb in labels], radii=1.0, show_labels=True), static=True)
+                                  colors=[lb.color for lb in labels], radii=rr.Radius.ui_points(5.0),
+                                  show_labels=True), static=True)
 
 
 def log_static_scene(rec: rr.RecordingStream, geometry: SceneGeometry) -> None:
@@ -167,7 +174,7 @@ def log_static_scene(rec: rr.RecordingStream, geometry: SceneGeometry) -> None:
         _log_mesh(rec, f"{SHIP}/model", geometry.ship)
         _log_labels(rec, f"{SHIP}/labels", geometry.ship_labels)
     _log_mesh(rec, f"{AIRCRAFT}/model", geometry.aircraft)
-    rec.log(TRAIL, rr.LineStrips3D.from_fields(colors=(255, 210, 60, 255), radii=0.25), static=True)
+    rec.log(TRAIL, rr.LineStrips3D.from_fields(colors=(255, 210, 60, 255), radii=rr.Radius.ui_points(2.0)), static=True)
     for group, items in SERIES.items():
         rec.log(f"plots/{group}", rr.SeriesLines(names=[name for name, _, _ in items]), static=True)
 
@@ -223,7 +230,8 @@ class RerunSink:
         geometry = scene_geometry(info)
         self._ship = geometry.ship is not None
         self._rec = new_stream()
-        self.viewer_url = attach_sinks(self._rec, None, self.live, self.connect_url, self.grpc_port, self.web_port)
+        self.viewer_url = attach_sinks(self._rec, None, self.live, self.connect_url, self.grpc_port, self.web_port,
+                                       geometry.heading_rad)
         if self.viewer_url:
             print(f"rerun viewer: {self.viewer_url}", flush=True)
         log_static_scene(self._rec, geometry)
@@ -319,7 +327,7 @@ def log_finished_run(frames: Sequence[Frame], info: RunInfo, rrd_path: Path | st
     rrd_path = Path(rrd_path) if rrd_path is not None else None
     geometry = scene_geometry(info)
     rec = new_stream()
-    url = attach_sinks(rec, rrd_path, live, connect_url, grpc_port, web_port)
+    url = attach_sinks(rec, rrd_path, live, connect_url, grpc_port, web_port, geometry.heading_rad)
     if url:
         print(f"rerun viewer: {url}", flush=True)
     log_static_scene(rec, geometry)
