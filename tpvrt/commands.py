@@ -40,18 +40,11 @@ def add_pace_arguments(p) -> None:
 
 
 def parse_pace(text: str | None, live: bool) -> float | None:
-    """--pace value -> pace factor, or None for unpaced."""
+    """--pace value -> pace factor, or None for unpaced; real time by default with live sinks."""
     if text is None:
         return 1.0 if live else None
-    if text.strip().lower() == "max":
-        return None
-    try:
-        pace = float(text)
-    except ValueError:
-        pace = -1.0
-    if not pace > 0 or pace != pace or pace == float("inf"):
-        raise ConfigError("--pace", None, None, f"expected a positive number or 'max', got {text!r}")
-    return pace
+    from .realtime.pacer import parse_pace as parse
+    return parse(text)
 
 
 def paced_sinks(pace: float | None, quiet: bool) -> list:

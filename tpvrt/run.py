@@ -83,6 +83,9 @@ def fly(sim: Simulation, info: RunInfo, sinks: list[Sink], opts: RunOptions,
     if pace is not None:
         pacer = Pacer(pace, sim.dt, on_warning=lambda msg: [
             (echo(f"t = {sim.time_s:7.2f} s  {msg}"), [sk.event(sim.time_s, msg) for sk in opened])])
+    for sink in sinks:             # the status line shows pace, lateness and PAUSED
+        if hasattr(sink, "pacer") and getattr(sink, "pacer") is None:
+            sink.pacer = pacer
     wall0 = time.perf_counter()
 
     def log_transition(tr, s):
@@ -113,10 +116,10 @@ def fly(sim: Simulation, info: RunInfo, sinks: list[Sink], opts: RunOptions,
                 sink.event(0.0, f"segment 1 '{sim.scene.segments[0].name}' begins")
             if pacer is not None:
                 pacer.start()
-            step_once = False
+            steps_left = 0               # frames to step while paused ('s' key)
             while not sim.done and not stop.requested:
                 if key_input is not None:
-                    waiting = pacer is not None and pacer.paused and not step_once
+                    waiting = pacer is not None and pacer.paused and not steps_left
                     for cmd in key_input.poll(timeout_s=0.05 if waiting else 0.0):
                         if cmd is KeyCommand.QUIT:
                             stop.request("quit key")
@@ -126,10 +129,13 @@ def fly(sim: Simulation, info: RunInfo, sinks: list[Sink], opts: RunOptions,
                             pacer.resume()
                         elif cmd is KeyCommand.STEP and pacer is not None:
                             pacer.pause()
-                            step_once = True
-                    if pacer is not None and pacer.paused and not step_once:
-                        continue
-                    step_once = False
+                            steps_left += 1
+                    if pacer is not None and pacer.paused:
+                        if not steps_left:
+                            for sink in opened:
+                                getattr(sink, "refresh", lambda: None)()
+                            continue
+                        steps_left -= 1
                 sim.step()
                 n = sim.step_count
                 frame = None
