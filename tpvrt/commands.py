@@ -26,6 +26,7 @@ def register(sub) -> None:
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--quiet", action="store_true", help="print only the summary line")
     add_pace_arguments(p)
+    add_view_arguments(p)
     p.set_defaults(func=cmd_run)
 
     q = sub.add_parser("list", help="list the scenes, vehicles and pilots tpvrt knows")
@@ -37,6 +38,33 @@ def add_pace_arguments(p) -> None:
                    "4 faster, max = unpaced (default: max headless, 1 with a live viewer or stick)")
     p.add_argument("--no-keys", action="store_true",
                    help="paced runs: do not read pause/step/quit keys from the terminal")
+
+
+def add_view_arguments(p) -> None:
+    """Live outputs of a run: FlightGear slaves and the rerun viewer (recording.rrd is always written)."""
+    from .fg.cli import add_fg_options
+    add_fg_options(p)
+    p.add_argument("--rerun", action="store_true", help="spawn (or connect to) a live rerun viewer")
+    p.add_argument("--rerun-web", action="store_true", help="serve the rerun web viewer and print its URL")
+    p.add_argument("--no-rrd", action="store_true", help="do not write recording.rrd")
+
+
+def output_sinks(args) -> tuple[list, bool]:
+    """The sinks besides the recorder that the flags ask for, and whether any of them is live."""
+    sinks = []
+    live = None
+    if getattr(args, "rerun", False):
+        live = "spawn"
+    if getattr(args, "rerun_web", False):
+        live = "web"
+    if live or not getattr(args, "no_rrd", False):
+        from .viz.rerun_sink import RerunSink
+        sinks.append(RerunSink(30.0, live=live))
+    from .fg.cli import sink_from_args
+    fg = sink_from_args(args)
+    if fg is not None:
+        sinks.append(fg)
+    return sinks, bool(live or fg)
 
 
 def parse_pace(text: str | None, live: bool) -> float | None:
@@ -64,8 +92,9 @@ def cmd_run(args) -> int:
     sim, info = prepare(opts)
     echo(f"tpvrt run: {info.scene_name} | vehicle {info.vehicle_name} ({sim.vehicle.kind}) | "
          f"pilot {info.pilot_name} | -> {info.out_dir}")
-    pace = parse_pace(args.pace, live=False)
-    sinks = [Recorder(sim.scene.record_rate_hz)] + paced_sinks(pace, args.quiet)
+    extra, live = output_sinks(args)
+    pace = parse_pace(args.pace, live=live)
+    sinks = [Recorder(sim.scene.record_rate_hz)] + extra + paced_sinks(pace, args.quiet)
     result = fly(sim, info, sinks, opts, pace=pace, keys=pace is not None and not args.no_keys)
     print_summary(result.summary, result.out_dir)
     return result.exit_code
