@@ -194,32 +194,34 @@ def runway(length_m: float = 3750.0, width_m: float = 45.72) -> dict[str, trimes
 
 
 def ddg() -> dict[str, trimesh.Trimesh]:
-    """A DDG-class destroyer, 154 m x 20 m, ship axes, origin on the waterline below the centre of
-    the landing spot (12 m forward of the stern, on the centreline); flight deck 5 m above the
-    waterline, hangar face 20 m forward of the stern."""
-    stern, bow, deck = -12.0, 142.0, -5.0
+    """A DDG-class destroyer, 154 m x 20 m, composed about the waterline below the landing spot
+    (on the centreline, 20 m forward of the stern); flight deck 6 m above the waterline (the
+    ddg-stationkeeping scene's figures), hangar face 12 m forward of the spot. The calibration's
+    datum moves the origin up to the spot on the deck, the point Frame.ship_* carries."""
+    stern, bow, deck = -20.0, 134.0, -6.0
     plan = [(stern, -9.0), (stern + 100.0, -10.0), (bow - 30.0, -8.0), (bow, 0.0),
             (bow - 30.0, 8.0), (stern + 100.0, 10.0), (stern, 9.0)]
+    hangar = 12.0
     parts = {
         "hull": prism(plan, deck, 1.0, HULL),
         "forecastle": prism([(70.0, -9.5), (bow - 30.0, -7.9), (bow - 0.5, 0.0), (bow - 30.0, 7.9),
-                             (70.0, 9.5)], -7.0, deck + 0.01, HULL),
-        "flight_deck": box(stern, 8.0, -8.8, 8.8, deck - 0.05, deck, DECK),
+                             (70.0, 9.5)], deck - 2.0, deck + 0.01, HULL),
+        "flight_deck": box(stern, hangar, -8.8, 8.8, deck - 0.05, deck, DECK),
         "landing_circle": ring((0.0, 0.0), 3.4, 3.8, deck - 0.09, deck - 0.05, WHITE),
-        "deck_centreline": box(stern, 8.0, -0.15, 0.15, deck - 0.09, deck - 0.05, WHITE),
+        "deck_centreline": box(stern, hangar, -0.15, 0.15, deck - 0.09, deck - 0.05, WHITE),
         "deck_edge_lines": trimesh.util.concatenate(
-            [box(stern, 8.0, -8.6, -8.3, deck - 0.09, deck - 0.05, YELLOW),
-             box(stern, 8.0, 8.3, 8.6, deck - 0.09, deck - 0.05, YELLOW)]),
-        "hangar": box(8.0, 24.0, -7.5, 7.5, deck - 6.0, deck, SUPER),
-        "aft_superstructure": box(24.0, 42.0, -6.5, 6.5, deck - 9.0, deck, SUPER),
-        "funnel_aft": box(30.0, 36.0, -2.0, 2.0, deck - 14.0, deck - 9.0, SUPER),
-        "midship_house": box(42.0, 70.0, -5.5, 5.5, deck - 6.0, deck, SUPER),
+            [box(stern, hangar, -8.6, -8.3, deck - 0.09, deck - 0.05, YELLOW),
+             box(stern, hangar, 8.3, 8.6, deck - 0.09, deck - 0.05, YELLOW)]),
+        "hangar": box(hangar, 28.0, -7.5, 7.5, deck - 6.0, deck, SUPER),
+        "aft_superstructure": box(28.0, 44.0, -6.5, 6.5, deck - 9.0, deck, SUPER),
+        "funnel_aft": box(33.0, 39.0, -2.0, 2.0, deck - 14.0, deck - 9.0, SUPER),
+        "midship_house": box(44.0, 70.0, -5.5, 5.5, deck - 6.0, deck, SUPER),
         "funnel_fwd": box(52.0, 58.0, -2.0, 2.0, deck - 13.0, deck - 6.0, SUPER),
-        "bridge_superstructure": box(70.0, 92.0, -8.0, 8.0, -7.0 - 11.0, -7.0, SUPER),
-        "bridge_windows": box(91.9, 92.1, -7.0, 7.0, -16.5, -15.0, GLASS),
-        "mast": frustum([80.0, 0.0, -18.0], [80.0, 0.0, -38.0], 1.6, 0.3, SUPER, sections=8),
-        "gun_turret": ellipsoid([118.0, 0.0, -7.5], [2.6, 2.6, 1.6], SUPER, subdivisions=2),
-        "gun_barrel": rod([118.0, 0.0, -7.8], [126.0, 0.0, -8.3], 0.15, SUPER),
+        "bridge_superstructure": box(72.0, 92.0, -8.0, 8.0, deck - 2.0 - 11.0, deck - 2.0, SUPER),
+        "bridge_windows": box(91.9, 92.1, -7.0, 7.0, deck - 11.5, deck - 10.0, GLASS),
+        "mast": frustum([82.0, 0.0, deck - 13.0], [82.0, 0.0, deck - 33.0], 1.6, 0.3, SUPER, sections=8),
+        "gun_turret": ellipsoid([112.0, 0.0, deck - 2.5], [2.6, 2.6, 1.6], SUPER, subdivisions=2),
+        "gun_barrel": rod([112.0, 0.0, deck - 2.8], [120.0, 0.0, deck - 3.3], 0.15, SUPER),
     }
     return parts
 
@@ -280,9 +282,9 @@ MODELS = {
                         "PHNL runway 08L; datum at the threshold centre on the surface, x along the runway",
                         {"length_m": 3750.0, "width_m": 45.72}),
     "ddg": (ddg, "body",
-            "DDG-class destroyer; datum on the waterline below the landing spot centre",
-            {"length_m": 154.0, "beam_m": 20.0, "deck_height_m": 5.0, "spot_forward_of_stern_m": 12.0,
-             "hangar_face_forward_of_spot_m": 8.0}),
+            "DDG-class destroyer; datum at the landing spot centre on the flight deck",
+            {"length_m": 154.0, "beam_m": 20.0, "deck_height_m": 6.0, "spot_forward_of_stern_m": 20.0,
+             "hangar_face_forward_of_spot_m": 12.0}),
     "cvn-deck": (cvn_deck, "body",
                  "CVN flight deck; datum on the waterline below the stern edge of the deck on the centreline",
                  {"deck_length_m": 1092.0 * FT_M, "deck_width_m": 252.0 * FT_M, "deck_height_m": 18.0,
@@ -322,12 +324,16 @@ description = "{description}"
 scale = 1.0
 axes = ["+z", "-x", "-y"]
 rotation_deg = [0.0, 0.0, 0.0]
-datum_file = [0.0, 0.0, 0.0]
+datum_file = {datum}
 
 [dimensions]
 # documented sizes in metres (the asset tests measure the mesh against these)
 {dims}
 """
+
+# the file point that becomes the origin, where the composition origin is not the datum: the DDG
+# is built about the waterline, its datum is the spot 6 m up (file +y is up)
+DATUM_FILE = {"ddg": "[0.0, 6.0, 0.0]"}
 
 TARGET_AXES = {"body": "body: x forward, y right (starboard), z down",
                "scene": "scene: x along the runway/course from the scene reference, y right, z down"}
@@ -346,6 +352,7 @@ def main() -> int:
         if not calib.exists():
             calib.write_text(CALIB_TEMPLATE.format(
                 glb=glb.name, target=target, target_axes=TARGET_AXES[target], description=description,
+                datum=DATUM_FILE.get(name, "[0.0, 0.0, 0.0]"),
                 dims="\n".join(f"{k} = {v:.3f}" for k, v in dims.items())))
         print(f"{glb} ({glb.stat().st_size / 1024:.0f} KiB), {calib.name}")
     return 0

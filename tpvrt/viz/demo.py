@@ -21,7 +21,7 @@ from .assets import load_model
 FT_M = 0.3048
 KT_MPS = 0.514444
 PHNL_08L = SceneReference(21.325247, -157.943233, 4.0, 90.0)
-DDG_COURSE = SceneReference(21.2, -158.1, 0.0, 30.0)
+DDG_COURSE = SceneReference(21.28, -157.95, 0.0, 90.0)      # as scenes/ddg-stationkeeping.toml
 SHIP_SPEED_MPS = 15.0 * KT_MPS
 HOVER_H_M = 35.0 * FT_M
 
@@ -31,7 +31,7 @@ def make_frame(**values) -> Frame:
     base: dict = {f.name: 0.0 for f in dataclasses.fields(Frame)
                   if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING}
     base.update(segment="", segment_index=0, modes=("position",) * 4)
-    base.update(values)
+    base.update({k: float(v) if isinstance(v, np.floating) else v for k, v in values.items()})
     return Frame(**base)
 
 
@@ -101,6 +101,25 @@ def _ship(t: np.ndarray) -> list[Frame]:
             phi_rad=math.radians(1.5) * math.sin(0.5 * t[i]), theta_rad=math.radians(3.0), psi_rad=course,
             u_mps=SHIP_SPEED_MPS, airspeed_mps=SHIP_SPEED_MPS, groundspeed_mps=SHIP_SPEED_MPS,
             col_norm=0.55, ship_north_m=float(ship_n[i]), ship_east_m=float(ship_e[i]),
-            ship_down_m=0.0, ship_heading_rad=course,
+            ship_down_m=-deck_h, ship_heading_rad=course,
             modes=("position", "position", "altitude", "heading")))
     return frames
+
+
+def write_demo_run(run_dir: Path | str, kind: str = "runway", duration_s: float = 30.0,
+                   rate_hz: float = 20.0) -> Path:
+    """A run folder (timeseries.csv by the real Recorder, a minimal summary.json) for replays."""
+    import json
+    from ..recorder import Recorder
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    info = demo_info(kind, run_dir)
+    recorder = Recorder(rate_hz=None)
+    recorder.open(info)
+    for frame in demo_frames(kind, duration_s, rate_hz):
+        recorder.write(frame)
+    recorder.close()
+    scene = {"runway": "depart-abort", "ship": "ddg-stationkeeping"}.get(kind, "")
+    (run_dir / "summary.json").write_text(json.dumps({"scene": scene, "vehicle": info.vehicle_name,
+                                                      "pilot": info.pilot_name, "outcome": "completed"}))
+    return run_dir

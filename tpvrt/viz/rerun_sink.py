@@ -317,12 +317,15 @@ class RerunSink:
 
 def log_finished_run(frames: Sequence[Frame], info: RunInfo, rrd_path: Path | str | None = None,
                      events: Sequence[tuple[float, str]] = (), live: str | None = None,
-                     connect_url: str | None = None, grpc_port: int = 9876, web_port: int = 9090) -> Path | None:
+                     connect_url: str | None = None, grpc_port: int = 9876, web_port: int = 9090,
+                     save: bool = True) -> Path | None:
     """Log a whole finished run with send_columns (every frame; the trail every TRAIL_SAMPLE_S).
 
-    Writes `rrd_path` (default: RunInfo.out_dir/recording.rrd) and returns it; `live` as for
-    RerunSink, e.g. to replay a run folder into a viewer."""
-    if rrd_path is None and info.out_dir is not None:
+    Writes `rrd_path` (default: RunInfo.out_dir/recording.rrd; nothing with save=False) and
+    returns it; `live` as for RerunSink, e.g. to replay a run folder into a viewer."""
+    if not save:
+        rrd_path = None
+    elif rrd_path is None and info.out_dir is not None:
         rrd_path = Path(info.out_dir) / RECORDING_NAME
     rrd_path = Path(rrd_path) if rrd_path is not None else None
     geometry = scene_geometry(info)

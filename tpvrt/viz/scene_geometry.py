@@ -9,9 +9,12 @@ Frames (all right-handed, z down, metres):
 - aircraft body axes: x forward, y right, z down from the CG, placed by the Frame's NED position
   and 3-2-1 Euler angles (psi_rad true heading).
 
-Scene attributes read (all optional, with defaults; see `scene_geometry`): scene.runway_model,
-scene.runway_length_m, scene.runway_width_m, scene.ship_model, scene.course_markers;
-vehicle.visual_model.
+Scene attributes read (tpvrt/task/scene.py's Scene; each optional, with defaults): kind via
+RunInfo.scene_kind, reference.heading_rad, runway_length_m, runway_width_m, runway_start_x_m (the
+threshold's x in task axes), initial_x_m/initial_y_m and target_m (the course markers), ship
+(.length_m, .beam_m, .deck_height_m, .spot_from_stern_m: the model is fitted to them), and the
+optional runway_model, ship_model, course_markers [(label, x_m, y_m)], vehicle.visual_model.
+The ship datum is the landing spot on the deck, as Frame.ship_* (tpvrt/task/ship.py).
 """
 
 from __future__ import annotations
@@ -77,34 +80,64 @@ def scene_geometry(info: Any) -> SceneGeometry:
     markers = getattr(scene, "course_markers", None)
     if kind == "runway":
         runway = load_model(getattr(scene, "runway_model", None) or "runway-phnl-08l")
-        length_m = float(getattr(scene, "runway_length_m", None) or runway.dimensions.get("length_m", 3750.0))
-        width_m = float(getattr(scene, "runway_width_m", None) or runway.dimensions.get("width_m", 45.72))
-        fixed.append(_stretched_runway(runway, length_m, width_m))
-        fixed.append(plane("ground", -1500.0, length_m + 1500.0, -1500.0, 1500.0, 0.35, GRASS))
+        length_m = float(getattr(scene, "runway_length_m", 0.0) or runway.dimensions.get("length_m", 3750.0))
+        width_m = float(getattr(scene, "runway_width_m", 0.0) or runway.dimensions.get("width_m", 45.72))
+        threshold_x_m = float(getattr(scene, "runway_start_x_m", 0.0) or 0.0)
+        fixed.append(_fitted_runway(runway, length_m, width_m, threshold_x_m))
+        fixed.append(plane("ground", threshold_x_m - 1500.0, threshold_x_m + length_m + 1500.0,
+                           -1500.0, 1500.0, 0.35, GRASS))
         if markers is None:
-            markers = DEPART_ABORT_MARKERS
+            markers = _course_markers(scene)
         for i, (text, x_m, y_m) in enumerate(markers):
             colour = MARKER_COLOURS[i % len(MARKER_COLOURS)]
             fixed.extend(course_marker(f"marker_{i}", x_m, y_m, width_m + 8.0, colour))
             fixed_labels.append(Label(text, (x_m, y_m, -8.0), colour))
     elif kind == "ship":
         model = load_model(getattr(scene, "ship_model", None) or "ddg")
-        ship = Mesh.from_model("ship", model)
+        ship = _fitted_ship(model, getattr(scene, "ship", None))
         fixed.append(plane("sea", -10000.0, 10000.0, -10000.0, 10000.0, 0.0, SEA))
-        deck_z = -float(model.dimensions.get("deck_height_m", 0.0))
         for i, (text, x_m, y_m) in enumerate(markers or ()):
-            ship_labels.append(Label(text, (x_m, y_m, deck_z - 3.0), MARKER_COLOURS[i % len(MARKER_COLOURS)]))
+            ship_labels.append(Label(text, (x_m, y_m, -3.0), MARKER_COLOURS[i % len(MARKER_COLOURS)]))
     else:
         fixed.append(plane("ground", -3000.0, 3000.0, -3000.0, 3000.0, 0.0, GRASS))
     return SceneGeometry(kind, heading_rad, fixed, fixed_labels, ship, ship_labels, aircraft)
 
 
-def _stretched_runway(model: Model, length_m: float, width_m: float) -> Mesh:
-    """The runway model scaled along x and y to the scene's runway (markings stretch with it)."""
+def _course_markers(scene: Any) -> list[tuple[str, float, float]]:
+    """Start and target of the task (depart/abort: x = 0 and the 800 ft endpoint)."""
+    if scene is None:
+        return list(DEPART_ABORT_MARKERS)
+    x0, y0 = float(getattr(scene, "initial_x_m", 0.0)), float(getattr(scene, "initial_y_m", 0.0))
+    target = getattr(scene, "target_m", None) or (800.0 * FT_M, 0.0, 0.0)
+    return [(f"start (x = {x0 / FT_M:.0f} ft)", x0, y0),
+            (f"endpoint (x = {target[0] / FT_M:.0f} ft)", float(target[0]), float(target[1]))]
+
+
+def _fitted_runway(model: Model, length_m: float, width_m: float, threshold_x_m: float) -> Mesh:
+    """The runway model scaled to the scene's runway (markings stretch with it), its threshold
+    moved to x = threshold_x_m of the task axes."""
     sx = length_m / model.dimensions.get("length_m", length_m)
     sy = width_m / model.dimensions.get("width_m", width_m)
-    v = model.vertices_m * np.array([sx, sy, 1.0], np.float32)
+    v = model.vertices_m * np.array([sx, sy, 1.0], np.float32) + np.array([threshold_x_m, 0.0, 0.0], np.float32)
     return Mesh("runway", v, model.faces, model.vertex_colors, model.vertex_normals)
+
+
+def _fitted_ship(model: Model, ship: Any) -> Mesh:
+    """The ship model fitted to the scene's ship: length and beam scaled, the landing spot kept at
+    the origin with the scene's distance from the stern, the waterline at the scene's deck height."""
+    dims = model.dimensions
+    if ship is None or not dims.get("length_m"):
+        return Mesh.from_model("ship", model)
+    sx = float(ship.length_m) / dims["length_m"]
+    sy = float(ship.beam_m) / dims.get("beam_m", float(ship.beam_m))
+    spot_model, spot_scene = dims.get("spot_forward_of_stern_m", 0.0), float(ship.spot_from_stern_m)
+    dz = float(ship.deck_height_m) - dims.get("deck_height_m", float(ship.deck_height_m))
+    v = model.vertices_m.astype(np.float64)
+    x = (v[:, 0] + spot_model) * sx - spot_scene
+    # z: the deck stays at the datum, the hull below it stretches so the waterline moves by dz
+    z = np.where(v[:, 2] > 0.0, v[:, 2] * (1.0 + dz / max(dims.get("deck_height_m", 1.0), 1e-6)), v[:, 2])
+    fitted = np.column_stack([x, v[:, 1] * sy, z]).astype(np.float32)
+    return Mesh("ship", fitted, model.faces, model.vertex_colors, model.vertex_normals)
 
 
 def plane(name: str, x0: float, x1: float, y0: float, y1: float, z_m: float, rgba) -> Mesh:

@@ -1,0 +1,61 @@
+"""`tpvrt export-html`, `tpvrt view` and replay_to_viewers on a run folder."""
+
+from __future__ import annotations
+
+import socket
+
+import pytest
+
+from tpvrt.cli import main
+from tpvrt.viz.demo import write_demo_run
+from tpvrt.viz.replay import replay_to_viewers
+
+from test_viz_meshcat import meshcat_servers, no_new_servers  # noqa: F401  (fixture)
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    return write_demo_run(tmp_path_factory.mktemp("run"), "runway", duration_s=6.0, rate_hz=20.0)
+
+
+def test_export_html_command(run_dir, capsys, no_new_servers):
+    out = run_dir / "copy.html"
+    assert main(["export-html", str(run_dir), "--out", str(out), "--fps", "5"]) == 0
+    assert capsys.readouterr().out.strip().endswith("copy.html")
+    assert out.stat().st_size > 10_000 and "set_animation" in out.read_text()
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["view", "RUN"], "choose a viewer"),
+    (["view", "RUN", "--meshcat", "--pace", "fast"], "--pace"),
+    (["export-html", "/nonexistent/run"], "no timeseries.csv"),
+])
+def test_bad_requests_exit_2_with_one_line(run_dir, capsys, argv, message):
+    argv = [str(run_dir) if a == "RUN" else a for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+
+
+def test_replay_into_meshcat_paced(run_dir, no_new_servers):
+    figures = replay_to_viewers(run_dir, rerun=False, meshcat=True, pace=30.0)
+    assert figures["meshcat_frames"] == 121          # 20 Hz data under the 30 Hz view rate: every frame
+    assert not (run_dir / "recording.rrd").exists()                  # a replay writes nothing
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.parametrize("pace", [None, 50.0])
+def test_replay_into_a_served_rerun(run_dir, pace):
+    figures = replay_to_viewers(run_dir, rerun=True, meshcat=False, pace=pace, rerun_live="serve",
+                                grpc_port=free_port())
+    assert figures["frames"] == 121
+    if pace is None:
+        assert figures["rerun"] == "bulk"
+    else:
+        assert figures["rerun_live_delivered"] is True and figures["rerun_frames"] > 0
+    assert not (run_dir / "recording.rrd").exists()

@@ -1,0 +1,76 @@
+"""`tpvrt export-html RUN_DIR` and `tpvrt view RUN_DIR --rerun|--rerun-web|--meshcat`."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..errors import ConfigError
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("export-html", help="write a run's self-contained meshcat animation (animation.html)",
+                              description="Animate RUN_DIR/timeseries.csv in a single HTML file that opens "
+                                          "in a browser without a server.")
+    p.add_argument("run_dir", metavar="RUN_DIR")
+    p.add_argument("--out", metavar="FILE", help="output file (default RUN_DIR/animation.html)")
+    p.add_argument("--fps", type=float, default=30.0, help="animation frames per second of simulated time")
+    p.set_defaults(func=export_html_command)
+
+    v = subparsers.add_parser("view", help="replay a run folder into rerun and/or meshcat",
+                              description="Show a finished run in the viewers. rerun gets the whole run at "
+                                          "once unless --pace is given; meshcat animates it paced.")
+    v.add_argument("run_dir", metavar="RUN_DIR")
+    add_viewer_flags(v)
+    v.set_defaults(func=view_command)
+
+
+def add_viewer_flags(p: argparse.ArgumentParser) -> None:
+    """--rerun / --rerun-web / --rerun-connect URL / --meshcat / --pace (also for `tpvrt replay`)."""
+    p.add_argument("--rerun", action="store_true", help="spawn a native rerun viewer")
+    p.add_argument("--rerun-web", action="store_true", help="serve rerun's web viewer on 127.0.0.1 and print its URL")
+    p.add_argument("--rerun-connect", metavar="URL", help="stream to a running rerun viewer (rerun+http://.../proxy)")
+    p.add_argument("--meshcat", action="store_true", help="animate in the browser with meshcat")
+    p.add_argument("--pace", default=None, help="simulated seconds per wall second (1 = real time; default: rerun "
+                                                "all at once, meshcat real time)")
+
+
+def rerun_live_mode(args) -> tuple[str | None, str | None]:
+    if args.rerun_connect:
+        return "connect", args.rerun_connect
+    if args.rerun_web:
+        return "web", None
+    if args.rerun:
+        return "spawn", None
+    return None, None
+
+
+def parse_pace(text: str | None) -> float | None:
+    if text is None or text == "max":
+        return None
+    try:
+        pace = float(text)
+    except ValueError:
+        pace = -1.0
+    if pace <= 0:
+        raise ConfigError("--pace", None, None, f"expected a positive number or 'max', got {text!r}")
+    return pace
+
+
+def view_command(args) -> int:
+    from .replay import replay_to_viewers
+    live, url = rerun_live_mode(args)
+    if live is None and not args.meshcat:
+        raise ConfigError("tpvrt view", None, None, "choose a viewer: --rerun, --rerun-web, --rerun-connect or --meshcat")
+    pace = parse_pace(args.pace)
+    figures = replay_to_viewers(args.run_dir, rerun=live is not None, meshcat=args.meshcat, pace=pace,
+                                rerun_live=live or "spawn", rerun_url=url, hold=args.meshcat)
+    return 130 if figures.get("interrupted") else 0
+
+
+def export_html_command(args) -> int:
+    from .meshcat_sink import export_html
+    if args.fps <= 0:
+        raise ConfigError("--fps", None, None, f"expected a positive number, got {args.fps}")
+    path = export_html(args.run_dir, args.out, fps=args.fps)
+    print(path)
+    return 0
