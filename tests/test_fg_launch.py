@@ -23,9 +23,9 @@ def test_command_line_of_one_slave():
     argv = fglaunch.fgfs_command(PHNL_08L, 5502, "cockpit", rate_hz=60, fgfs="/usr/games/fgfs")
     assert argv[0] == "/usr/games/fgfs"
     for opt in ("--aircraft=ufo", "--fdm=null", "--native-fdm=socket,in,60,127.0.0.1,5502,udp",
-                "--lat=21.32524700", "--lon=-157.94323300", "--heading=90.00", "--timeofday=noon",
-                "--prop:/sim/current-view/view-number=0"):
+                "--lat=21.32524700", "--lon=-157.94323300", "--heading=90.00", "--timeofday=noon"):
         assert opt in argv
+    assert not any("view" in a for a in argv)                   # the cockpit view is FlightGear's default
     assert f"--altitude={4.0 / 0.3048:.1f}" in argv
     assert not any(a.startswith(("--telnet", "--disable-sound")) for a in argv)
 
@@ -36,7 +36,8 @@ def test_one_instance_per_view_on_consecutive_ports():
     assert [(s.view, s.port) for s in specs] == [("cockpit", 5510), ("left", 5511), ("chase", 5512)]
     assert "--native-fdm=socket,in,30,127.0.0.1,5511,udp" in specs[1].argv
     assert "--prop:/sim/view[0]/config/heading-offset-deg=90" in specs[1].argv
-    assert "--prop:/sim/current-view/view-number=2" in specs[2].argv
+    assert ('--prop:/nasal/tpvrt_view/script=setlistener("/sim/signals/fdm-initialized", '
+            'func { setprop("/sim/current-view/view-number", 2); });') in specs[2].argv
     assert [a for a in specs[2].argv if a.startswith("--telnet")] == ["--telnet=socket,bi,30,127.0.0.1,5403,tcp"]
     assert all("--aircraft=c172p" in s.argv for s in specs)
     assert ["--disable-sound" in s.argv for s in specs] == [False, True, True]   # one sound source

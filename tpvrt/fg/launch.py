@@ -20,15 +20,27 @@ from ..units import FT_M
 DEFAULT_AIRCRAFT = "ufo"
 FG_ROOT_DEBIAN = "/usr/share/games/flightgear"
 
-# view name -> fgfs options; view numbers are FlightGear's defaults.xml order
-VIEWS: dict[str, tuple[str, ...]] = {
-    "cockpit": ("--prop:/sim/current-view/view-number=0",),
-    "left": ("--prop:/sim/current-view/view-number=0", "--prop:/sim/view[0]/config/heading-offset-deg=90"),
-    "right": ("--prop:/sim/current-view/view-number=0", "--prop:/sim/view[0]/config/heading-offset-deg=270"),
-    "helicopter": ("--prop:/sim/current-view/view-number=1",),
-    "chase": ("--prop:/sim/current-view/view-number=2",),
-    "tower": ("--prop:/sim/current-view/view-number=3",),
+# view name -> (FlightGear view number in defaults.xml order, heading offset of the view, deg;
+# 90 looks left, 270 right)
+VIEWS: dict[str, tuple[int, float]] = {
+    "cockpit": (0, 0.0), "left": (0, 90.0), "right": (0, 270.0),
+    "helicopter": (1, 0.0), "chase": (2, 0.0), "tower": (3, 0.0),
 }
+
+
+def view_options(view: str) -> list[str]:
+    """fgfs options that open `view`. FlightGear 2020.3 resets /sim/current-view/view-number
+    given on the command line (its views do not exist yet then), so a tiny Nasal module, given
+    as a property, selects the view once the flight model is initialised."""
+    number, heading_offset_deg = VIEWS[view]
+    opts = []
+    if heading_offset_deg:
+        opts.append(f"--prop:/sim/view[{number}]/config/heading-offset-deg={heading_offset_deg:g}")
+    if number:
+        opts.append("--prop:/nasal/tpvrt_view/script=setlistener(\"/sim/signals/fdm-initialized\", "
+                    f"func {{ setprop(\"/sim/current-view/view-number\", {number}); }});")
+    return opts
+
 
 # Aircraft that Debian's flightgear-data packages (bookworm, 2020.3) ship under Aircraft/: no
 # flyable helicopter among them. Static helicopter models (EC-135, AS350 Esquilo) ship under
@@ -96,7 +108,7 @@ def fgfs_command(reference: SceneReference, port: int, view: str = "cockpit", *,
             f"--altitude={reference.elevation_m / FT_M:.1f}", f"--heading={reference.heading_deg:.2f}",
             f"--timeofday={timeofday}",
             "--disable-ai-traffic", "--disable-real-weather-fetch", "--disable-splash-screen",
-            *VIEWS[view]]
+            *view_options(view)]
     if model:
         argv.append(f"--prop:/sim/model/path={DEBIAN_HELICOPTER_MODELS.get(model, model)}")
     if not sound:

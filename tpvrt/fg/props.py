@@ -45,6 +45,13 @@ class PropertyClient:
         self._send(f"get {path}")
         return self._line()
 
+    def get_many(self, paths) -> list[str]:
+        """Several values in one round trip: all requests are sent before reading the answers,
+        so FlightGear answers them in the same frame."""
+        paths = list(paths)
+        self.sock.sendall(b"".join(f"get {p}\r\n".encode() for p in paths))
+        return [self._line() for _ in paths]
+
     def get_float(self, path: str) -> float:
         return float(self.get(path))
 
