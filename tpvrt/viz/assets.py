@@ -148,11 +148,31 @@ def write_calibration(path: str | Path, calibration: Calibration) -> None:
 
 
 def load_model(name_or_path: str | Path) -> Model:
-    """Load `NAME.glb` as calibrated by `NAME.calib.toml` (a model name or a calibration path)."""
-    import trimesh  # heavy import, only when a model is wanted
+    """Load `NAME.glb` as calibrated by `NAME.calib.toml` (a model name or a calibration path).
 
+    Cached while neither file changes (the arrays are shared: do not modify them in place)."""
     cal_path = calibration_path(name_or_path)
     cal = read_calibration(cal_path)
+    glb = cal_path.parent / cal.file
+    try:
+        stamp = (glb.stat().st_mtime_ns, cal_path.stat().st_mtime_ns)
+    except OSError:
+        stamp = None
+    key = (str(cal_path.resolve()), stamp)
+    if stamp is not None and key in _CACHE:
+        return _CACHE[key]
+    model = _load_model(cal_path, cal)
+    if stamp is not None:
+        _CACHE[key] = model
+    return model
+
+
+_CACHE: dict[tuple, Model] = {}
+
+
+def _load_model(cal_path: Path, cal: Calibration) -> Model:
+    import trimesh  # heavy import (about half a second), only when a model is wanted
+
     glb = cal_path.parent / cal.file
     try:
         scene = trimesh.load_scene(str(glb))

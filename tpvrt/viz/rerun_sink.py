@@ -328,6 +328,8 @@ def log_finished_run(frames: Sequence[Frame], info: RunInfo, rrd_path: Path | st
     elif rrd_path is None and info.out_dir is not None:
         rrd_path = Path(info.out_dir) / RECORDING_NAME
     rrd_path = Path(rrd_path) if rrd_path is not None else None
+    if rrd_path is not None:
+        rrd_path.parent.mkdir(parents=True, exist_ok=True)
     geometry = scene_geometry(info)
     rec = new_stream()
     url = attach_sinks(rec, rrd_path, live, connect_url, grpc_port, web_port, geometry.heading_rad)
