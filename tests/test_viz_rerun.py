@@ -114,7 +114,7 @@ def test_segment_transitions_and_events_in_the_text_log(runway_run):
     times, texts = temporal(rrd, "/log/segments", "TextLog:text")
     texts = [row[0] for row in texts]
     starts = [f for i, f in enumerate(frames) if i == 0 or f.segment_index != frames[i - 1].segment_index]
-    assert texts == [f"segment {f.segment_index}: {f.segment}" for f in starts]
+    assert texts == [f"segment {f.segment_index + 1}: {f.segment}" for f in starts]
     np.testing.assert_allclose(times, [f.time_s for f in starts], atol=1e-6)
     assert "accelerate" in texts[1] and "decelerate" in texts[2]
     _, events = temporal(rrd, "/log/events", "TextLog:text")

@@ -180,7 +180,8 @@ def log_static_scene(rec: rr.RecordingStream, geometry: SceneGeometry) -> None:
 
 
 def _segment_text(index: int, name: str) -> str:
-    return f"segment {index}: {name}"
+    """Frame.segment_index counts from 0; people (and the run's own event texts) from 1."""
+    return f"segment {index + 1}: {name}"
 
 
 # ---------------------------------------------------------------- the live sink
