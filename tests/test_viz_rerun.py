@@ -181,3 +181,32 @@ def test_live_serve_streams_and_still_writes_the_file(tmp_path):
 def test_unknown_live_mode_is_refused():
     with pytest.raises(ValueError):
         RerunSink(live="bogus")
+
+
+def test_a_real_run_folder_recording_matches_its_timeseries(tmp_path):
+    """`tpvrt run depart-abort`: recording.rrd (30 Hz sink) against timeseries.csv (20 Hz recorder)."""
+    from tpvrt.cli import main
+    from tpvrt.recorder import read_frames
+    out = tmp_path / "da"
+    assert main(["run", "depart-abort", "--out", str(out), "--no-plots", "--quiet"]) == 0
+    rows = read_frames(out / "timeseries.csv")
+    rrd = read_rrd(out / "recording.rrd")
+    times, translations = temporal(rrd, "/world/aircraft", "Transform3D:translation")
+    _, quats = temporal(rrd, "/world/aircraft", "Transform3D:quaternion")
+    _, positions = temporal(rrd, "/plots/position", "Scalars:scalars")
+    checked = 0
+    for row in rows[::20]:                                  # once a second: both sinks had this frame
+        j = int(np.argmin(np.abs(times - row.time_s)))
+        if abs(times[j] - row.time_s) > 1e-6:
+            continue
+        np.testing.assert_allclose(translations[j][0], [row.north_m, row.east_m, row.down_m], atol=1e-3)
+        nose = quat_to_dcm(*quats[j][0]) @ [1.0, 0.0, 0.0]
+        ct = math.cos(row.theta_rad)
+        np.testing.assert_allclose(nose, [ct * math.cos(row.psi_rad), ct * math.sin(row.psi_rad),
+                                          -math.sin(row.theta_rad)], atol=1e-5)
+        np.testing.assert_allclose(positions[j], [row.x_m, row.y_m, row.h_m], atol=1e-3)
+        checked += 1
+    assert checked >= 20
+    _, texts = temporal(rrd, "/log/segments", "TextLog:text")
+    names = [t[0].split(": ", 1)[1] for t in texts]
+    assert names == list(dict.fromkeys(r.segment for r in rows))   # every segment, in order
