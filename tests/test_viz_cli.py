@@ -10,7 +10,7 @@ from tpvrt.cli import main
 from tpvrt.viz.demo import write_demo_run
 from tpvrt.viz.replay import replay_to_viewers
 
-from test_viz_meshcat import meshcat_servers, no_new_servers  # noqa: F401  (fixture)
+from test_viz_meshcat import no_new_servers  # noqa: F401  (the fixture)
 
 
 @pytest.fixture(scope="module")

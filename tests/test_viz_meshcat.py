@@ -16,7 +16,7 @@ import pytest
 import umsgpack
 
 from tpvrt.viz.demo import demo_frames, demo_info, write_demo_run
-from tpvrt.viz.meshcat_sink import MeshcatServer, MeshcatSink, export_html
+from tpvrt.viz.meshcat_sink import MeshcatSink, export_html
 
 
 def alive(pid: int) -> bool:

@@ -234,8 +234,10 @@ def cvn_deck() -> dict[str, trimesh.Trimesh]:
     length, width, deck = 1092.0 * FT_M, 252.0 * FT_M, -18.0
     stern, bow = 0.0, length
     # convex outline, 76.8 m wide overall: the angled-deck sponson to port, the island side to starboard
-    deck_plan = [(stern, -22.0), (200.0, -46.0), (300.0, -30.0), (bow, -14.0), (bow, 14.0), (250.0, 24.0),
-                 (160.0, 30.8), (stern, 24.0)]
+    starboard_edge = 30.8
+    port_edge = -(width - starboard_edge)               # -46.0
+    deck_plan = [(stern, -22.0), (200.0, port_edge), (300.0, -30.0), (bow, -14.0), (bow, 14.0), (250.0, 24.0),
+                 (160.0, starboard_edge), (stern, 24.0)]
     hull_plan = [(stern + 5.0, -19.0), (bow - 90.0, -20.0), (bow - 10.0, 0.0), (bow - 90.0, 20.0), (stern + 5.0, 19.0)]
     angle = math.radians(-9.0)                          # landing area axis turned to port
     c, s = math.cos(angle), math.sin(angle)
