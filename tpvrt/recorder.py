@@ -80,7 +80,10 @@ class Recorder:
 
 
 def _fmt(v) -> str:
-    if isinstance(v, float):
+    if isinstance(v, (bool, str)):
+        return str(v)
+    if isinstance(v, (float, int)) or hasattr(v, "__float__"):   # numpy scalars too
+        v = float(v)
         return repr(round(v, 9)) if math.isfinite(v) else "nan"
     return str(v)
 

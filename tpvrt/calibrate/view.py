@@ -82,8 +82,8 @@ class CalibrationView:
             for mesh in geometry.fixed:
                 self._mesh(f"{ROOT}/scene/{mesh.name}", mesh.vertices_m, mesh.faces, mesh.vertex_colors)
             if geometry.ship is not None:
-                deck_m = scene.ship.deck_height_m if scene.ship else 0.0   # spot on the deck, ship datum below
-                rec.log(f"{ROOT}/scene/ship", rr.Transform3D(translation=(0.0, 0.0, deck_m)), static=True)
+                deck_m = scene.ship.deck_height_m if scene.ship else 0.0   # the ship datum is the landing spot, deck_m above the sea (z down)
+                rec.log(f"{ROOT}/scene/ship", rr.Transform3D(translation=(0.0, 0.0, -deck_m)), static=True)
                 g = geometry.ship
                 self._mesh(f"{ROOT}/scene/ship/model", g.vertices_m, g.faces, g.vertex_colors)
         x, y, z = self.origin_m
