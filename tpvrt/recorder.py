@@ -80,7 +80,7 @@ class Recorder:
 
 
 def _fmt(v) -> str:
-    if isinstance(v, (bool, str)):
+    if isinstance(v, (bool, str, int)):
         return str(v)
     if isinstance(v, (float, int)) or hasattr(v, "__float__"):   # numpy scalars too
         v = float(v)
