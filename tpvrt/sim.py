@@ -23,7 +23,7 @@ from .sinks.base import Frame
 from .task.commands import Commands, segment_commands
 from .task.cues import CueGenerator, Cues
 from .task.scene import Scene
-from .vehicle.state import dcm_body_to_ned, euler_from_quat, make_state
+from .vehicle.state import air_relative_body_velocity, dcm_body_to_ned, euler_from_quat, make_state
 from .vehicle.trim import trim
 from .vehicle.vehicle import Vehicle
 
@@ -211,12 +211,7 @@ class Simulation:
         phidot = p + (q * sp + r * cp) * tt
         thetadot = q * cp - r * sp
         psidot = (q * sp + r * cp) / ct if abs(ct) > 1e-6 else 0.0
-        wn, we, wd = v.air.wind_ned_mps
-        ua, va, wa = u, vv, w
-        if wn or we or wd:
-            ua -= rm[0][0] * wn + rm[1][0] * we + rm[2][0] * wd
-            va -= rm[0][1] * wn + rm[1][1] * we + rm[2][1] * wd
-            wa -= rm[0][2] * wn + rm[1][2] * we + rm[2][2] * wd
+        ua, va, wa = air_relative_body_velocity(s, v.air.wind_ned_mps)
         tas = math.sqrt(ua * ua + va * va + wa * wa)
         # specific force at the pilot station: CG specific force + angular terms (rate^2, no accel)
         ax, ay, az = v.accel_body_mps2

@@ -42,6 +42,7 @@ from pathlib import Path
 from ..config import Table
 from ..units import DEG_RAD, FT_M, HP_W
 from .base import AirData, MassProperties, register_model
+from .state import air_relative_body_velocity
 
 IN_M = 0.0254
 SLUGFT2_KGM2 = 14.593903 * FT_M ** 2
@@ -200,13 +201,7 @@ class HeffleyHelicopter:
 
     # -- the hot path -------------------------------------------------------------------------
     def _evaluate(self, s, act, air: AirData):
-        u, v, w = s[3], s[4], s[5]
-        wn, we, wd = air.wind_ned_mps
-        if wn or we or wd:
-            q0, q1, q2, q3 = s[6], s[7], s[8], s[9]
-            u -= (q0*q0 + q1*q1 - q2*q2 - q3*q3) * wn + 2*(q1*q2 + q0*q3) * we + 2*(q1*q3 - q0*q2) * wd
-            v -= 2*(q1*q2 - q0*q3) * wn + (q0*q0 - q1*q1 + q2*q2 - q3*q3) * we + 2*(q2*q3 + q0*q1) * wd
-            w -= 2*(q1*q3 + q0*q2) * wn + 2*(q2*q3 - q0*q1) * we + (q0*q0 - q1*q1 - q2*q2 + q3*q3) * wd
+        u, v, w = air_relative_body_velocity(s, air.wind_ned_mps)
         p, q, r = s[10], s[11], s[12]
         rho = air.rho_kgpm3
         th0 = act[0] * DEG_RAD

@@ -23,6 +23,7 @@ from pathlib import Path
 from ..config import Table
 from ..units import FT_M
 from .base import AirData, MassProperties, register_model
+from .state import air_relative_body_velocity
 
 ROWS = ("pdot", "qdot", "rdot", "udot", "vdot", "wdot")
 STATE_COLS = ("p", "q", "r", "u", "v", "w")
@@ -51,14 +52,7 @@ class LinearForceModel:
         self._mi = (mass.mass_kg, mass.ixx_kgm2, mass.iyy_kgm2, mass.izz_kgm2, mass.ixz_kgm2)
 
     def forces_moments(self, s, act, air: AirData):
-        # air-relative body velocity: subtract the wind (NED) rotated into body axes
-        wn, we, wd = air.wind_ned_mps
-        u, v, w = s[3], s[4], s[5]
-        if wn or we or wd:
-            q0, q1, q2, q3 = s[6], s[7], s[8], s[9]
-            u -= (q0*q0 + q1*q1 - q2*q2 - q3*q3) * wn + 2*(q1*q2 + q0*q3) * we + 2*(q1*q3 - q0*q2) * wd
-            v -= 2*(q1*q2 - q0*q3) * wn + (q0*q0 - q1*q1 + q2*q2 - q3*q3) * we + 2*(q2*q3 + q0*q1) * wd
-            w -= 2*(q1*q3 + q0*q2) * wn + 2*(q2*q3 - q0*q1) * we + (q0*q0 - q1*q1 - q2*q2 + q3*q3) * wd
+        u, v, w = air_relative_body_velocity(s, air.wind_ned_mps)
         p, q, r = s[10], s[11], s[12]
         du, dv, dw = u - self.trim_uvw[0], v - self.trim_uvw[1], w - self.trim_uvw[2]
         ta = self.trim_acc

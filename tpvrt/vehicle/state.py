@@ -50,3 +50,15 @@ def make_state(north_m=0.0, east_m=0.0, h_m=0.0, u_mps=0.0, v_mps=0.0, w_mps=0.0
     """A state list from readable quantities (height up, Euler angles)."""
     return [north_m, east_m, -h_m, u_mps, v_mps, w_mps,
             *quat_from_euler(phi_rad, theta_rad, psi_rad), p_radps, q_radps, r_radps]
+
+
+def air_relative_body_velocity(s, wind_ned_mps) -> tuple[float, float, float]:
+    """Body-axis velocity relative to the air: earth velocity minus the NED wind rotated into body."""
+    u, v, w = s[3], s[4], s[5]
+    wn, we, wd = wind_ned_mps
+    if wn or we or wd:
+        q0, q1, q2, q3 = s[6], s[7], s[8], s[9]
+        u -= (q0*q0 + q1*q1 - q2*q2 - q3*q3) * wn + 2*(q1*q2 + q0*q3) * we + 2*(q1*q3 - q0*q2) * wd
+        v -= 2*(q1*q2 - q0*q3) * wn + (q0*q0 - q1*q1 + q2*q2 - q3*q3) * we + 2*(q2*q3 + q0*q1) * wd
+        w -= 2*(q1*q3 + q0*q2) * wn + 2*(q2*q3 - q0*q1) * we + (q0*q0 - q1*q1 - q2*q2 + q3*q3) * wd
+    return u, v, w
