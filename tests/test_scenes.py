@@ -120,3 +120,17 @@ def test_a109_and_its_linear_twin_fly_the_tasks(scene, vehicle, tmp_path):
     assert summary["vehicle_model"] == ("heffley" if vehicle == "a109" else "linear")
     assert summary["outcome"] == "completed", summary["reason"]
     assert summary["standards"]["passed"], [c for c in summary["standards"]["checks"] if not c["passed"]]
+
+
+def test_hover_in_a_headwind_holds_position_with_airspeed(tmp_path):
+    text = open(load_scene("hover-steps").file).read()
+    text = text.replace("[initial]", "[environment.wind]\nspeed_kt = 10\nfrom_deg = 90    # straight down the runway\n\n[initial]")
+    p = tmp_path / "windy.toml"
+    p.write_text(text)
+    out = tmp_path / "run"
+    assert main(["run", str(p), "--out", str(out), "--quiet", "--no-plots", "--duration", "20"]) == 0
+    cols = read_columns(out / "timeseries.csv")
+    late = [i for i, t in enumerate(cols["time_s"]) if t > 15]
+    assert all(abs(cols["airspeed_mps"][i] - 10 * KT) < 0.3 for i in late)
+    assert all(cols["groundspeed_mps"][i] < 0.3 for i in late)
+    assert abs(cols["x_m"][late[-1]] - 20 * FT) < 3 * FT      # the 'forward' step still reached
