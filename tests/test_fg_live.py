@@ -16,7 +16,6 @@ import shutil
 import signal
 import socket
 import subprocess
-import threading
 import time
 from pathlib import Path
 
@@ -122,7 +121,7 @@ def test_flightgear_shows_the_streamed_pose(processes, tmp_path):
         return log_path.read_text(errors="replace")[-3000:]
 
     try:
-        props = PropertyClient.connect_when_up(telnet_port, deadline - 60, timeout_s=60.0,
+        props = PropertyClient.connect_when_up(telnet_port, deadline - 60, timeout_s=120.0,
                                                alive=lambda: fg.poll() is None)
     except TimeoutError as exc:
         pytest.fail(f"{exc}; fgfs exit code {fg.poll()}; log tail:\n{fg_log_tail()}")
@@ -136,54 +135,45 @@ def test_flightgear_shows_the_streamed_pose(processes, tmp_path):
         trace("scenery loaded")
         assert props.get("/sim/flight-model") == "null"
 
-        # Stream the run at 30 Hz through the real sink from a thread, in real time, then keep
-        # sending the held pose until told to stop: FlightGear 2020.3 blocks its main loop
-        # (and so the property server) on the native-fdm socket when no packet is waiting.
-        sink = FlightGearSink([f"127.0.0.1:{udp_port}"], rate_hz=30.0)
+        # Stream the run through the real sink in real time: the moving part (6 s) at 10 Hz, then
+        # the held pose at 2 Hz for 3 s. FlightGear applies every queued packet at its next frame,
+        # each with a ground-elevation query that costs tens of ms in software rendering; at
+        # under 1 frame/s here, 30 Hz would pile up faster than it drains. When the stream
+        # stops, FlightGear keeps showing the last packet it read.
+        sink = FlightGearSink([f"127.0.0.1:{udp_port}"], rate_hz=10.0)
         sink.open(run_info())
-        stop_streaming = threading.Event()
+        t0 = time.monotonic()
+        for t in [k / 10.0 for k in range(61)] + [6.0 + k / 2.0 for k in range(1, 7)]:
+            time.sleep(max(0.0, t0 + t - time.monotonic()))
+            sink.write(make_frame(**_trajectory(t)))
+        figures = sink.close()
+        trace(f"streamed; sink figures {figures}")
 
-        def stream() -> None:
-            t0, n = time.monotonic(), 0
-            while not stop_streaming.is_set():
-                sink.write(make_frame(**_trajectory(n / 30.0)))
-                n += 1
-                time.sleep(max(0.0, t0 + n / 30.0 - time.monotonic()))
-
-        streamer = threading.Thread(target=stream, daemon=True)
-        streamer.start()
-        try:
-            time.sleep(10.5)                       # the moving part (6 s) and some of the hold
-            held = make_frame(**_trajectory(10.0))
-            lat_rad, lon_rad, alt_m = LocalFrame(PHNL_08L).scene_to_geodetic(held.north_m, held.east_m,
-                                                                             held.down_m)
-            want_lat = math.degrees(lat_rad)
-            # FlightGear shows the newest packet it read at its last frame (about 1 per second here)
-            while True:
-                read_lat = props.get_float("/position/latitude-deg")
-                trace(f"latitude reads {read_lat!r}, sent {want_lat!r}")
-                if abs(read_lat - want_lat) <= 1e-7 * abs(want_lat):
-                    break
-                assert time.monotonic() < deadline - 30, "FlightGear never showed the held pose"
-            got = {}
-            for path in ("/position/latitude-deg", "/position/longitude-deg", "/position/altitude-ft",
-                         "/orientation/roll-deg", "/orientation/pitch-deg", "/orientation/heading-deg"):
-                got[path] = props.get_float(path)
-                trace(f"{path} = {got[path]!r}")
-            print("sent:", math.degrees(lat_rad), math.degrees(lon_rad), alt_m / FT_M,
-                  math.degrees(held.phi_rad), math.degrees(held.theta_rad), math.degrees(held.psi_rad))
-            print("FlightGear shows:", got)
-            if shutil.which("import"):
-                subprocess.run(["import", "-window", "root", str(out_dir / "flightgear.png")], env=env,
-                               timeout=60, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-                trace("screenshot taken")
-        finally:
-            stop_streaming.set()
-            streamer.join(timeout=5.0)
-            figures = sink.close()
-            trace(f"sink figures {figures}")
-    assert figures["send_errors"] == 0 and figures["packets_sent"] >= 301
+        held = make_frame(**_trajectory(9.0))
+        lat_rad, lon_rad, alt_m = LocalFrame(PHNL_08L).scene_to_geodetic(held.north_m, held.east_m, held.down_m)
+        paths = ("/position/latitude-deg", "/position/longitude-deg", "/position/altitude-ft",
+                 "/orientation/roll-deg", "/orientation/pitch-deg", "/orientation/heading-deg",
+                 "/sim/current-view/view-number")
+        while True:                 # until FlightGear has drained its queue and shows the held pose
+            t_get = time.monotonic()
+            values = props.get_many(paths)
+            trace(f"read back in {time.monotonic() - t_get:.1f} s: {values}")
+            got = dict(zip(paths, values))
+            if abs(float(got[paths[0]]) - math.degrees(lat_rad)) <= 1e-7 * abs(math.degrees(lat_rad)):
+                break
+            assert time.monotonic() < deadline - 20, f"FlightGear never showed the held pose: {got}"
+        if shutil.which("import"):
+            subprocess.run(["import", "-window", "root", str(out_dir / "flightgear.png")], env=env,
+                           timeout=60, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            trace("screenshot taken")
     trace_file.close()
+    print("sent:", math.degrees(lat_rad), math.degrees(lon_rad), alt_m / FT_M,
+          math.degrees(held.phi_rad), math.degrees(held.theta_rad), math.degrees(held.psi_rad))
+    print("FlightGear shows:", got)
+    view_number = got.pop("/sim/current-view/view-number")
+    got = {k: float(v) for k, v in got.items()}
+    assert figures["send_errors"] == 0 and figures["packets_sent"] == 67
+    assert view_number == "2"                                   # the chase view asked for
 
     # FlightGear converts with single-precision constants: relative error about 5.5e-8
     assert got["/position/latitude-deg"] == pytest.approx(math.degrees(lat_rad), rel=1e-7)
