@@ -106,3 +106,18 @@ def test_descending_into_the_ground_is_a_crash(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["outcome"] == "crashed" and "sink rate" in summary["reason"]
     assert summary["segments"][0]["name"] == "start"
+
+
+def test_full_disk_for_the_time_series_keeps_the_run_going(tmp_path):
+    """timeseries.csv on a full device (/dev/full): the run completes, counts the write errors,
+    and still writes its summary."""
+    import os
+    out = tmp_path / "run"
+    out.mkdir()
+    os.symlink("/dev/full", out / "timeseries.csv")
+    assert main(["run", "hover-steps", "--out", str(out), "--quiet", "--no-plots", "--no-rrd",
+                 "--duration", "10"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["outcome"] == "timeout"
+    assert summary["sinks"]["recorder"]["write_errors"] > 0
+    assert summary["sinks"]["recorder"]["rows"] == 201

@@ -90,6 +90,8 @@ def _fmt(v) -> str:
 
 def read_columns(path: Path | str) -> dict[str, list]:
     """timeseries.csv as columns: floats where they parse, strings otherwise."""
+    if not Path(path).is_file():      # e.g. a device: never read an endless stream
+        raise OSError(f"{path} is not a regular file")
     with open(path, newline="") as f:
         reader = csv.reader(f)
         header = next(reader)

@@ -195,7 +195,11 @@ def write_summary(sim: Simulation, info: RunInfo, opts: RunOptions, figures: dic
                          [s.name for s in sim.scene.segments], sim.outcome.status) if cols else {}
     summary = {
         "tpvrt_version": __version__,
-        "scene": info.scene_name, "scene_file": sim.scene.file,
+        "scene": info.scene_name, "scene_file": sim.scene.file, "scene_kind": sim.scene.kind,
+        "reference": {"latitude_deg": info.reference.latitude_deg,
+                      "longitude_deg": info.reference.longitude_deg,
+                      "elevation_m": info.reference.elevation_m,
+                      "heading_deg": info.reference.heading_deg},
         "vehicle": info.vehicle_name, "vehicle_model": sim.vehicle.kind,
         "pilot": info.pilot_name, "seed": sim.seed,
         "outcome": sim.outcome.status, "reason": sim.outcome.reason,

@@ -167,6 +167,9 @@ def load_vehicle(name_or_path: str) -> Vehicle:
     fg_data = {}
     if fg is not None:
         fg_data = {"aircraft": fg.str("aircraft", "ufo")}
+        model_path = fg.str("model", None)     # a 3D model FlightGear shows instead (see docs/flightgear.md)
+        if model_path:
+            fg_data["model"] = model_path
         fg.done()
     top.done()
     return Vehicle(name, description, mass, fcs, model, ground, station, fg_data, str(path), kind)
