@@ -57,7 +57,7 @@ def test_joystick_lists_an_in_process_device():
     (["--profile", "{bad}"], "{bad}: [axes.lon] dedzone: unknown key"),
     (["--manual", "lon,yaw"], "--manual: unknown axis 'yaw'"),
     (["--profile", "nosuchprofile"], "unknown joystick profile 'nosuchprofile'"),
-    (["--pace", "fast"], "--pace: expected a positive number or max"),
+    (["--pace", "fast"], "--pace: expected a positive number or 'max'"),
 ])
 def test_fly_rejects_bad_flags_in_one_line(tmp_path, capsys, args, where):
     bad = tmp_path / "bad.toml"

@@ -17,13 +17,7 @@ FT = 0.3048
 
 def register(sub) -> None:
     p = sub.add_parser("run", help="fly a scene's task with the pilot model and write a run folder")
-    p.add_argument("scene", help="scene name (see `tpvrt list`) or path to a scene .toml")
-    p.add_argument("--vehicle", help="vehicle name or file (default: the scene's)")
-    p.add_argument("--pilot", help="pilot parameter set name or file (default: the scene's)")
-    p.add_argument("--out", type=Path, help="run folder (default: runs/SCENE-TIMESTAMP)")
-    p.add_argument("--duration", type=float, help="time limit in seconds (default: the scene's)")
-    p.add_argument("--seed", type=int, default=0, help="random seed for cue noise (default 0)")
-    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    add_run_arguments(p)
     p.add_argument("--quiet", action="store_true", help="print only the summary line")
     add_pace_arguments(p)
     add_view_arguments(p)
@@ -38,6 +32,24 @@ def add_pace_arguments(p) -> None:
                    "4 faster, max = unpaced (default: max headless, 1 with a live viewer or stick)")
     p.add_argument("--no-keys", action="store_true",
                    help="paced runs: do not read pause/step/quit keys from the terminal")
+
+
+def add_run_arguments(p) -> None:
+    """What every flown run takes: the scene, vehicle, pilot, run folder, duration and seed."""
+    p.add_argument("scene", help="scene name (see `tpvrt list`) or path to a scene .toml")
+    p.add_argument("--vehicle", help="vehicle name or file (default: the scene's)")
+    p.add_argument("--pilot", help="pilot parameter set name or file (default: the scene's)")
+    p.add_argument("--out", type=Path, help="run folder (default: runs/SCENE-TIMESTAMP)")
+    p.add_argument("--duration", type=float, help="time limit in seconds (default: the scene's)")
+    p.add_argument("--seed", type=int, default=0, help="random seed for cue noise (default 0)")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+
+
+def run_options(args, echo) -> RunOptions:
+    if args.duration is not None and args.duration <= 0:
+        raise ConfigError("--duration", None, None, "must be a positive number of seconds")
+    return RunOptions(args.scene, args.vehicle, args.pilot, args.out, args.duration, args.seed,
+                      plots=not args.no_plots, echo=echo)
 
 
 def add_view_arguments(p) -> None:
@@ -85,10 +97,7 @@ def paced_sinks(pace: float | None, quiet: bool) -> list:
 
 def cmd_run(args) -> int:
     echo = (lambda s: None) if args.quiet else print
-    if args.duration is not None and args.duration <= 0:
-        raise ConfigError("--duration", None, None, "must be a positive number of seconds")
-    opts = RunOptions(args.scene, args.vehicle, args.pilot, args.out, args.duration, args.seed,
-                      plots=not args.no_plots, echo=echo)
+    opts = run_options(args, echo)
     sim, info = prepare(opts)
     echo(f"tpvrt run: {info.scene_name} | vehicle {info.vehicle_name} ({sim.vehicle.kind}) | "
          f"pilot {info.pilot_name} | -> {info.out_dir}")

@@ -67,11 +67,13 @@ def prepare(opts: RunOptions) -> tuple[Simulation, RunInfo]:
 
 def fly(sim: Simulation, info: RunInfo, sinks: list[Sink], opts: RunOptions,
         pace: float | None = None, keys: bool = False,
-        on_frame: Callable[[Simulation], None] | None = None) -> RunResult:
+        on_frame: Callable[[Simulation, bool], str | None] | None = None) -> RunResult:
     """Run the loop to the end with `sinks` (the recorder first), then write the summary.
 
     pace: None = as fast as possible; else simulated seconds per wall second (pacer.py). With
-    `keys`, the terminal's keys pause/step/resume/quit (realtime/keys.py)."""
+    `keys`, the terminal's keys pause/step/resume/quit (realtime/keys.py). `on_frame(sim, paused)`
+    is called after every step, and repeatedly while paused; it may return a loop command:
+    "pause" (toggle), "step" or "quit" (ends the run as interrupted by the user, exit 0)."""
     echo = opts.echo or (lambda s: None)
     out = Path(info.out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -117,6 +119,18 @@ def fly(sim: Simulation, info: RunInfo, sinks: list[Sink], opts: RunOptions,
             if pacer is not None:
                 pacer.start()
             steps_left = 0               # frames to step while paused ('s' key)
+
+            def command(cmd: str | None) -> None:
+                """A loop command from on_frame (a pygame window, a stick button)."""
+                nonlocal steps_left
+                if cmd == "quit":
+                    stop.request("quit key")
+                elif cmd == "pause" and pacer is not None:
+                    pacer.toggle_pause()
+                elif cmd == "step" and pacer is not None:
+                    pacer.pause()
+                    steps_left += 1
+
             while not sim.done and not stop.requested:
                 if key_input is not None:
                     waiting = pacer is not None and pacer.paused and not steps_left
@@ -130,12 +144,16 @@ def fly(sim: Simulation, info: RunInfo, sinks: list[Sink], opts: RunOptions,
                         elif cmd is KeyCommand.STEP and pacer is not None:
                             pacer.pause()
                             steps_left += 1
-                    if pacer is not None and pacer.paused:
-                        if not steps_left:
-                            for sink in opened:
-                                getattr(sink, "refresh", lambda: None)()
-                            continue
-                        steps_left -= 1
+                if pacer is not None and pacer.paused:
+                    if not steps_left:
+                        for sink in opened:
+                            getattr(sink, "refresh", lambda: None)()
+                        if on_frame is not None:
+                            command(on_frame(sim, True))
+                        if key_input is None:
+                            time.sleep(0.02)
+                        continue
+                    steps_left -= 1
                 sim.step()
                 n = sim.step_count
                 frame = None
@@ -144,7 +162,7 @@ def fly(sim: Simulation, info: RunInfo, sinks: list[Sink], opts: RunOptions,
                         frame = frame or sim.frame()
                         sink.write(frame)
                 if on_frame is not None:
-                    on_frame(sim)
+                    command(on_frame(sim, False))
                 if pacer is not None:
                     pacer.wait()
     except KeyboardInterrupt:          # a second Ctrl-C while a sink hung

@@ -41,22 +41,12 @@ def register(subparsers) -> None:
                     "pilot model flies the others. Without a joystick a small keyboard window "
                     "opens (keys: see tpvrt/manual/keyboard.py). Writes a run folder as "
                     "`tpvrt run` does, with the authority per axis in timeseries.csv (auth_*).")
-    f.add_argument("scene", metavar="SCENE", help="scene name (see `tpvrt list`) or path")
+    from ..commands import add_run_arguments, add_view_arguments
+    add_run_arguments(f)
     add_manual_arguments(f)
     f.add_argument("--pace", default="1.0", metavar="F|max",
                    help="simulated seconds per wall second (default 1.0 = real time; max = unpaced)")
-    f.add_argument("--vehicle", help="vehicle name or file (default: the scene's)")
-    f.add_argument("--pilot", help="pilot parameter set for the model-flown axes (default: the scene's)")
-    f.add_argument("--out", type=Path, help="run folder (default: runs/SCENE-TIMESTAMP)")
-    f.add_argument("--duration", type=float, help="time limit in seconds (default: the scene's)")
-    f.add_argument("--seed", type=int, default=0, help="random seed for cue noise (default 0)")
-    f.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
-    f.add_argument("--rerun", action="store_true", help="also write recording.rrd (rerun)")
-    try:
-        from ..fg.cli import add_fg_options
-        add_fg_options(f)                    # --fg HOST:PORT, --fg-rate, as for the other runs
-    except ImportError:
-        pass
+    add_view_arguments(f)               # --fg HOST:PORT, --rerun, --rerun-web, --no-rrd as for `run`
     f.set_defaults(func=fly_command)
 
 
@@ -96,69 +86,48 @@ def manual_setup_from_args(args) -> ManualSetup:
     return ManualSetup(profile, axes, True if args.keyboard else "auto")
 
 
-def parse_pace(text: str) -> float | None:
-    if text == "max":
-        return None
-    try:
-        pace = float(text)
-    except ValueError:
-        pace = -1.0
-    if not pace > 0.0:
-        raise ConfigError("--pace", None, None, f"expected a positive number or max, got {text!r}")
-    return pace
-
-
 def fly_command(args) -> int:
     """Fly SCENE paced: manual axes from the joystick/keyboard, the others by the pilot model."""
-    from ..commands import print_summary
+    from ..commands import output_sinks, print_summary, run_options
+    from ..realtime.pacer import parse_pace
     from ..recorder import Recorder
-    from ..run import RunOptions, fly, prepare
+    from ..run import fly, prepare
     from .session import ManualSession
 
     setup = manual_setup_from_args(args)
     pace = parse_pace(args.pace)
-    if args.duration is not None and args.duration <= 0:
-        raise ConfigError("--duration", None, None, "must be a positive number of seconds")
-    opts = RunOptions(args.scene, args.vehicle, args.pilot, args.out, args.duration, args.seed,
-                      plots=not args.no_plots, echo=print)
+    opts = run_options(args, print)
     sim, info = prepare(opts)
-    sinks = [Recorder(sim.scene.record_rate_hz)]
-    if getattr(args, "fg", None):
-        from ..fg.cli import sink_from_args
-        sinks.append(sink_from_args(args))
-    if args.rerun:
-        from ..viz.rerun_sink import RerunSink
-        sinks.append(RerunSink(30.0))
+    extra, _ = output_sinks(args)
+    sinks = [Recorder(sim.scene.record_rate_hz)] + extra
     session = ManualSession(*setup.make())
     show_every = max(1, round(sim.scene.physics_rate_hz / WINDOW_RATE_HZ))
-    paused = False
 
     def log(time_s: float, text: str) -> None:
         print(f"t = {time_s:7.2f} s  {text}")
         for sink in sinks:
             sink.event(time_s, text)
 
-    def handle(events) -> None:
-        nonlocal paused
+    def handle(events) -> str | None:
+        """Input events -> log lines, and a loop command for run.fly (pause toggle, quit)."""
+        command = None
         for time_s, ev in events:
-            if ev.kind == "pause":
-                paused = not paused
-                log(time_s, ("paused: " if paused else "resumed: ") + ev.text)
-                continue
             log(time_s, ev.text)
-            if ev.kind == "quit":
-                raise KeyboardInterrupt          # run.fly ends the run as interrupted
-            if ev.kind == "reset":
+            if ev.kind == "pause":
+                command = "pause"
+            elif ev.kind == "quit":
+                return "quit"
+            elif ev.kind == "reset":
                 log(time_s, "reset is not available in this run loop; restart `tpvrt fly`")
+        return command
 
-    def on_frame(s) -> None:
-        handle(session.drain())
+    def on_frame(s, paused: bool) -> str | None:
+        if paused:       # the simulation is not stepping: poll the devices and keep the window alive
+            session.show(s.frame())
+            return handle(session.poll_idle(s.time_s))
         if s.step_count % show_every == 0:
             session.show(s.frame())
-        while paused:   # the simulation waits here; the pacer re-anchors after (counted as slip)
-            session.show(s.frame())
-            handle(session.poll_idle(s.time_s))
-            time.sleep(0.02)
+        return handle(session.drain())
 
     print(f"tpvrt fly: {info.scene_name} | vehicle {info.vehicle_name} | manual "
           f"{', '.join(setup.manual_axes) or 'none yet'} | pace {args.pace} | -> {info.out_dir}")
