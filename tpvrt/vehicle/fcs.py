@@ -36,6 +36,8 @@ class FCS:
         self.actuators = actuators
         self.names = tuple(a.name for a in actuators)
         self.positions = [0.0] * len(actuators)
+        self._gain_dt = None
+        self._gains: list[float] = []
 
     @classmethod
     def from_table(cls, t: Table) -> FCS:
@@ -71,12 +73,12 @@ class FCS:
         """Advance the actuator lags by dt (exact discretisation) and return positions."""
         cmd = self.command(controls)
         pos = self.positions
-        for i, a in enumerate(self.actuators):
-            tau = a.time_constant_s
-            if tau <= 0.0:
-                pos[i] = cmd[i]
-            else:
-                pos[i] += (cmd[i] - pos[i]) * (1.0 - math.exp(-dt / tau))
+        if dt != self._gain_dt:     # lag gains for this step size, computed once
+            self._gain_dt = dt
+            self._gains = [1.0 - math.exp(-dt / a.time_constant_s) if a.time_constant_s > 0 else 1.0
+                           for a in self.actuators]
+        for i, k in enumerate(self._gains):
+            pos[i] += (cmd[i] - pos[i]) * k
         return pos
 
     def controls_for(self, actuator_values) -> list[float]:

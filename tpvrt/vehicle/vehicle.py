@@ -101,10 +101,17 @@ class Vehicle:
     def step(self, controls, dt: float) -> None:
         """Advance the vehicle by dt with pilot controls held over the step."""
         act = self.fcs.step(controls, dt)
-        body = self.body
+        deriv = self.body.derivative
+        fm = self.model.forces_moments
+        air, gd, reach = self.air, self.ground_down_m, self._reach
+        ground = self._ground_loads
 
-        def f(s):
-            return body.derivative(s, *self._loads(s, act))
+        def f(s):            # _loads inlined: this runs four times per step
+            fx, fy, fz, l, m, n = fm(s, act, air)
+            if s[2] + reach > gd:
+                gx, gy, gz, gl, gm, gn, _, _ = ground(s, gd)
+                fx += gx; fy += gy; fz += gz; l += gl; m += gm; n += gn
+            return deriv(s, fx, fy, fz, l, m, n)
 
         self.state = rk4_step(f, self.state, dt)
         self._update_outputs(act)
