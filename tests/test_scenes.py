@@ -134,3 +134,18 @@ def test_hover_in_a_headwind_holds_position_with_airspeed(tmp_path):
     assert all(abs(cols["airspeed_mps"][i] - 10 * KT) < 0.3 for i in late)
     assert all(cols["groundspeed_mps"][i] < 0.3 for i in late)
     assert abs(cols["x_m"][late[-1]] - 20 * FT) < 3 * FT      # the 'forward' step still reached
+
+
+def test_takeoff_sits_on_the_gear_then_lifts_off_on_the_ground_contact_cue(tmp_path):
+    summary, cols, _ = fly("takeoff-hover", tmp_path)
+    assert summary["outcome"] == "completed"
+    t, wow = cols["time_s"], cols["wow_count"]
+    on_ground = [w for tt, w in zip(t, wow) if 0.2 <= tt <= 2.0]
+    assert on_ground and all(w == 4 for w in on_ground)            # resting on all four points
+    assert max(abs(cols["x_m"][i]) for i, tt in enumerate(t) if tt < 3) < 0.1
+    liftoff = summary["segments"][1]
+    assert liftoff["ended_by"].startswith("on_ground <= 0")
+    first_airborne = next(tt for tt, w in zip(t, wow) if tt > 3 and w == 0)
+    assert liftoff["end_s"] == pytest.approx(first_airborne + 0.5, abs=0.1)
+    assert abs(cols["altitude_m"][-1] - 35 * FT) < 2 * FT
+    assert summary["standards"]["passed"]

@@ -15,6 +15,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Callable
 
+from .errors import ConfigError
 from .frames import SceneReference
 from .pilot.controller import PilotController
 from .pilot.decision import DecisionMaker, Transition
@@ -33,6 +34,7 @@ MAX_RATE_RADPS = 6.0
 MAX_SPEED_MPS = 150.0
 CRASH_SINK_RATE_MPS = 3.0        # touching down faster than this is a crash
 CRASH_ATTITUDE_RAD = math.radians(30.0)
+GROUND_START_COLLECTIVE_NORM = 0.1   # a start on the ground: collective this far below hover
 
 # manual override: (time_s, model_controls) -> (controls, authority per axis)
 ManualHook = Callable[[float, list[float]], tuple[list[float], tuple[str, str, str, str]]]
@@ -87,9 +89,12 @@ class Simulation:
         psi = course + sc.initial_heading_rad
         ship = self.cuegen.ship_at(0.0)
         air_speed = sc.initial_speed_mps + (sc.ship.speed_mps if sc.ship else 0.0)
-        tr = trim(v, forward_mps=air_speed, h_m=sc.initial_altitude_m, psi_rad=psi)
+        # trim in free air (a start on the ground is placed there after trimming)
+        h_trim = max(sc.initial_altitude_m + v.ground.lowest_point_m(), v._reach + 5.0)
+        tr = trim(v, forward_mps=air_speed, h_m=h_trim, psi_rad=psi)
         if not tr.converged:
-            raise RuntimeError(f"cannot trim {v.name} for the initial condition: {tr.message}")
+            raise ConfigError(sc.file, "initial", None, f"vehicle {v.name} cannot be trimmed for "
+                              f"this initial condition: {tr.message}")
         self.trim = tr
         cc, ss = math.cos(course), math.sin(course)
         north = cc * sc.initial_x_m - ss * sc.initial_y_m
@@ -97,12 +102,18 @@ class Simulation:
         h = sc.initial_altitude_m + v.ground.lowest_point_m()
         if ship is not None:
             north, east, h = north + ship.north_m, east + ship.east_m, h - ship.down_m
-        state = make_state(north, east, h, phi_rad=tr.phi_rad, theta_rad=tr.theta_rad, psi_rad=psi)
-        state[3:6] = tr.state[3:6]
-        v.reset(state, tr.controls)
-        self.controls = list(tr.controls)
-        self.model_controls = list(tr.controls)
-        self.controller.reset(tr.controls, tr.theta_rad, tr.phi_rad)
+        controls = list(tr.controls)
+        if sc.initial_altitude_m <= 0.0 and air_speed == 0.0:
+            # on the ground: level on the gear, collective below hover so the gear carries load
+            state = make_state(north, east, h, psi_rad=psi)
+            controls[2] = max(0.0, controls[2] - GROUND_START_COLLECTIVE_NORM)
+        else:
+            state = make_state(north, east, h, phi_rad=tr.phi_rad, theta_rad=tr.theta_rad, psi_rad=psi)
+            state[3:6] = tr.state[3:6]
+        v.reset(state, controls)
+        self.controls = list(controls)
+        self.model_controls = list(controls)
+        self.controller.reset(controls, tr.theta_rad, tr.phi_rad)
         self.cues = self.cuegen.generate(0.0, 0.0, None, self.pilot_dt)
         self.commands = segment_commands(self.decision.segment, self.cues)
         self.cues = self.cuegen.generate(0.0, 0.0, self.commands, self.pilot_dt)
