@@ -3,7 +3,8 @@ of an unpaced depart/abort.
 
 For scale: JSBSim (C++) steps its c172x model in about 11 us on this kind of machine (about 740x
 real time at 120 Hz); the issue's aim is a closed-loop step within 3x of that.
-Usage: python tools/bench_loop.py [--scene depart-abort] [--vehicle NAME] [--repeat 3]
+Usage: python tools/bench_loop.py [--scene depart-abort] [--vehicle NAME] [--pilot NAME] [--repeat 3]
+(the A109: --vehicle a109 --pilot a109-nominal)
 """
 
 from __future__ import annotations
@@ -20,11 +21,11 @@ from tpvrt.task.scene import load_scene
 from tpvrt.vehicle.vehicle import load_vehicle
 
 
-def closed_loop_us(scene_name: str, vehicle: str | None, repeat: int) -> dict:
+def closed_loop_us(scene_name: str, vehicle: str | None, pilot: str | None, repeat: int) -> dict:
     scene = load_scene(scene_name)
     best = {}
     for _ in range(repeat):
-        sim = Simulation(scene, load_vehicle(vehicle or scene.vehicle), load_pilot(scene.pilot))
+        sim = Simulation(scene, load_vehicle(vehicle or scene.vehicle), load_pilot(pilot or scene.pilot))
         t_pilot = t_vehicle = 0.0
         n_pilot = 0
         pc = time.perf_counter
@@ -52,9 +53,9 @@ def closed_loop_us(scene_name: str, vehicle: str | None, repeat: int) -> dict:
     return best
 
 
-def whole_run(scene_name: str, vehicle: str | None) -> dict:
+def whole_run(scene_name: str, vehicle: str | None, pilot: str | None) -> dict:
     with tempfile.TemporaryDirectory() as d:
-        opts = RunOptions(scene_name, vehicle, out=d, plots=False, echo=None)
+        opts = RunOptions(scene_name, vehicle, pilot, out=d, plots=False, echo=None)
         sim, info = prepare(opts)
         t0 = time.perf_counter()
         res = fly(sim, info, [Recorder(sim.scene.record_rate_hz)], opts)
@@ -67,10 +68,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", default="depart-abort")
     ap.add_argument("--vehicle")
+    ap.add_argument("--pilot")
     ap.add_argument("--repeat", type=int, default=3)
     a = ap.parse_args()
-    cl = closed_loop_us(a.scene, a.vehicle, a.repeat)
-    wr = whole_run(a.scene, a.vehicle)
+    cl = closed_loop_us(a.scene, a.vehicle, a.pilot, a.repeat)
+    wr = whole_run(a.scene, a.vehicle, a.pilot)
     print(f"scene {a.scene}, vehicle {a.vehicle or load_scene(a.scene).vehicle}")
     print(f"closed-loop step (physics 100 Hz, task+pilot 50 Hz): {cl['us_per_step']:.1f} us/step "
           f"(best of {a.repeat}, {cl['steps']} steps)")
