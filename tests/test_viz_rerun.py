@@ -210,3 +210,21 @@ def test_a_real_run_folder_recording_matches_its_timeseries(tmp_path):
     _, texts = temporal(rrd, "/log/segments", "TextLog:text")
     names = [t[0].split(": ", 1)[1] for t in texts]
     assert names == list(dict.fromkeys(r.segment for r in rows))   # every segment, in order
+
+
+def test_authority_per_axis_is_plotted(tmp_path):
+    """Who flies each axis (issue 7): 1 where the axis is manual, 0 where the pilot model flies it."""
+    import dataclasses
+    frames = demo_frames("runway", duration_s=4.0, rate_hz=10.0)
+    frames = [dataclasses.replace(f, authority=("pilot", "pilot", "manual", "pilot")) if f.time_s >= 2.0 else f
+              for f in frames]
+    sink = RerunSink()
+    sink.open(demo_info("runway", tmp_path))
+    for f in frames:
+        sink.write(f)
+    sink.close()
+    times, values = temporal(read_rrd(tmp_path / "recording.rrd"), "/plots/authority", "Scalars:scalars")
+    got = np.array(values, dtype=float)
+    assert got.shape == (len(frames), 4)
+    assert np.array_equal(got[:, 2], (times >= 2.0 - 1e-9).astype(float))
+    assert not got[:, [0, 1, 3]].any()

@@ -74,6 +74,23 @@ class Frame:
     authority: tuple[str, str, str, str] = ("pilot", "pilot", "pilot", "pilot")
     extras: dict[str, float] = field(default_factory=dict)
 
+    # who flies each axis as a number (1 manual, 0 pilot model), for plots
+    @property
+    def manual_lon(self) -> float:
+        return 1.0 if self.authority[0] == "manual" else 0.0
+
+    @property
+    def manual_lat(self) -> float:
+        return 1.0 if self.authority[1] == "manual" else 0.0
+
+    @property
+    def manual_col(self) -> float:
+        return 1.0 if self.authority[2] == "manual" else 0.0
+
+    @property
+    def manual_ped(self) -> float:
+        return 1.0 if self.authority[3] == "manual" else 0.0
+
 
 @dataclass
 class RunInfo:

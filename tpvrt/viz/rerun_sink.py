@@ -70,6 +70,8 @@ SERIES: dict[str, tuple[tuple[str, str, float], ...]] = {
     "pilot_accel": (("ax_pilot_mps2", "ax_pilot_mps2", 1.0), ("ay_pilot_mps2", "ay_pilot_mps2", 1.0),
                     ("az_pilot_mps2", "az_pilot_mps2", 1.0)),
     "segment": (("index", "segment_index", 1.0),),
+    "authority": (("lon_manual", "manual_lon", 1.0), ("lat_manual", "manual_lat", 1.0),
+                  ("col_manual", "manual_col", 1.0), ("ped_manual", "manual_ped", 1.0)),
 }
 GROUPS = tuple(SERIES)          # one entity per group, plots/<group>, a batch of its series per row
 
