@@ -48,6 +48,8 @@ def view_options(view: str) -> list[str]:
 DEBIAN_AIRCRAFT = ("ufo", "mibs", "c172p", "c172p-float", "c172p-amphibious", "c172p-ski",
                    "c172p-bush26", "c172p-bush36")
 DEBIAN_HELICOPTER_MODELS = {
+    "h60": "Models/Aircraft/H-60.xml",            # AI model in aircraft axes: shows right way round
+    # scenery models: modelled in other axes, they show turned 90 deg on the ufo (seen in FG 2020.3)
     "ec135": "Scenery/Models/Aircraft/EC-135_ADAC.xml",
     "ec135-polizei": "Scenery/Models/Aircraft/EC-135_Polizei.xml",
     "as350": "Scenery/Models/Aircraft/Helicopter_EsquiloB2.ac",
