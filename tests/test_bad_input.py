@@ -121,3 +121,21 @@ def test_full_disk_for_the_time_series_keeps_the_run_going(tmp_path):
     assert summary["outcome"] == "timeout"
     assert summary["sinks"]["recorder"]["write_errors"] > 0
     assert summary["sinks"]["recorder"]["rows"] == 201
+
+
+@pytest.mark.parametrize("old,new,key", [
+    ("points_m = [[1.6, -1.1, 1.7], [1.6, 1.1, 1.7], [-1.4, -1.1, 1.7], [-1.4, 1.1, 1.7]]",
+     "points_m = [[1.6, -1.1], [1.6, 1.1, 1.7]]", "[ground] points_m: entry 1"),
+    ("points_m = [[1.6, -1.1, 1.7], [1.6, 1.1, 1.7], [-1.4, -1.1, 1.7], [-1.4, 1.1, 1.7]]",
+     "points_m = []", "[ground] points_m"),
+    ('controls = ["collective", "lon_cyclic", "lat_cyclic", "tail_collective"]',
+     'controls = ["collective", 2]', "[model] controls"),
+    ("mix = { lat = -8.0 }", "mix = { roll = -8.0 }", "[fcs.actuator 3.mix] roll: unknown key"),
+])
+def test_vehicle_table_errors(tmp_path, capsys, old, new, key):
+    text = open(load_vehicle("lynx-linear").file).read()
+    assert old in text
+    bad = tmp_path / "v.toml"
+    bad.write_text(text.replace(old, new))
+    err = run_error(capsys, ["run", "depart-abort", "--vehicle", str(bad)])
+    assert key in err, err

@@ -106,6 +106,28 @@ class Table:
             raise self.error(key, f"expected {length} numbers, got {len(value)}")
         return [float(v) for v in value]
 
+    def strings(self, key: str, *, required: bool = False,
+                default: list[str] | None = None) -> list[str] | None:
+        value = self._take(key, default, required)
+        if value is None:
+            return None
+        if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
+            raise self.error(key, f"expected a non-empty list of strings, got {value!r}")
+        return list(value)
+
+    def vectors(self, key: str, length: int, *, required: bool = False) -> list[list[float]] | None:
+        """A non-empty list of number lists of one length, e.g. contact points [[x, y, z], ...]."""
+        value = self._take(key, None, required)
+        if value is None:
+            return None
+        if not isinstance(value, list) or not value:
+            raise self.error(key, f"expected a non-empty list of [{length} numbers], got {value!r}")
+        for i, v in enumerate(value):
+            if not (isinstance(v, list) and len(v) == length and all(
+                    isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)):
+                raise self.error(key, f"entry {i + 1}: expected {length} numbers, got {v!r}")
+        return [[float(x) for x in v] for v in value]
+
     def table(self, key: str, *, required: bool = False, name: str | None = None) -> Table | None:
         value = self._take(key, None, required)
         if value is None:

@@ -24,12 +24,7 @@ class GroundContact:
 
     @classmethod
     def from_table(cls, t: Table, mass_kg: float) -> GroundContact:
-        pts = []
-        for i, p in enumerate(t.data.get("points_m", [])):
-            if not (isinstance(p, list) and len(p) == 3):
-                raise t.error("points_m", f"point {i + 1}: expected [x, y, z] in metres")
-        raw = t._take("points_m", None, True)
-        pts = tuple(tuple(float(v) for v in p) for p in raw)
+        pts = tuple(tuple(p) for p in t.vectors("points_m", 3, required=True))
         # default: static deflection of 5 cm with all points loaded, damping ratio ~0.5
         n = max(len(pts), 1)
         k_default = mass_kg * 9.80665 / (0.05 * n)

@@ -84,9 +84,7 @@ def linear_from_table(t: Table, mass: MassProperties, file: Path) -> LinearForce
     trim_uvw = [t.quantity(f"trim_{c}", vkind, 0.0) for c in ("u", "v", "w")]
     theta0 = t.quantity("trim_theta", "angle", 0.0)
     phi0 = t.quantity("trim_phi", "angle", 0.0)
-    controls = t._take("controls", None, True)
-    if not (isinstance(controls, list) and controls and all(isinstance(c, str) for c in controls)):
-        raise t.error("controls", "expected a list of actuator names")
+    controls = t.strings("controls", required=True)
     trim_act = t.floats("trim_actuators", len(controls), required=True)
     st = t.table("stability", required=True)
     ct = t.table("control", required=True)

@@ -108,8 +108,8 @@ def read_calibration(path: str | Path) -> Calibration:
     description = model.str("description", "")
     model.done()
     scale = cal.float("scale", required=True, min=1e-9)
-    axes = cal._take("axes", None, True)       # a list of strings: no Table reader for that
-    if (not isinstance(axes, list) or len(axes) != 3
+    axes = cal.strings("axes", required=True)
+    if (len(axes) != 3
             or not all(isinstance(a, str) and len(a) == 2 and a[0] in "+-" and a[1] in "xyz" for a in axes)
             or len({a[1] for a in axes}) != 3):
         raise cal.error("axes", f"expected three signed file axes such as [\"+z\", \"-x\", \"-y\"], got {axes!r}")
