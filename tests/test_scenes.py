@@ -149,3 +149,27 @@ def test_takeoff_sits_on_the_gear_then_lifts_off_on_the_ground_contact_cue(tmp_p
     assert liftoff["end_s"] == pytest.approx(first_airborne + 0.5, abs=0.1)
     assert abs(cols["altitude_m"][-1] - 35 * FT) < 2 * FT
     assert summary["standards"]["passed"]
+
+
+def test_band_limited_cue_noise_has_the_asked_std_and_bandwidth():
+    """The noise model alone: std as asked, and its rate content rolled off (no white jitter)."""
+    import random
+    import statistics
+    from tpvrt.task.cues import CueGenerator, Cues
+    from tpvrt.task.scene import CueNoise
+    from tpvrt.vehicle.vehicle import load_vehicle
+
+    scene = load_scene("hover-steps")
+    scene.cue_noise = {"x": CueNoise(std=1.0, bandwidth_hz=0.5)}
+    gen = CueGenerator(scene, load_vehicle("lynx-linear"), seed=7)
+    dt = 0.02
+    xs = []
+    for _ in range(100_000):
+        c = Cues()
+        gen._add_noise(c, dt)
+        xs.append(c.x_m)
+    assert statistics.pstdev(xs) == pytest.approx(1.0, rel=0.1)
+    rate = [(b - a) / dt for a, b in zip(xs, xs[1:])]
+    # a second-order process of bandwidth w has rate std ~ std * w; first-order (white-ish) steps
+    # would give ~ std * sqrt(2 w / dt) = 18 /s here
+    assert statistics.pstdev(rate) < 2 * 2 * math.pi * 0.5

@@ -12,6 +12,7 @@ from .errors import ConfigError
 # modules that add subcommands (each defines register(subparsers)); missing ones are skipped
 SUBCOMMAND_MODULES = (
     "tpvrt.commands",        # run, list
+    "tpvrt.batch",           # batch (Monte Carlo)
     "tpvrt.fg.cli",          # fg command|launch, replay --fg
     "tpvrt.viz.cli",         # export-html
     "tpvrt.analysis.cli",    # trim, model-report

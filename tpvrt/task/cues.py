@@ -69,7 +69,7 @@ class CueGenerator:
         self.z_low_m = vehicle.ground.lowest_point_m()
         self._last_controls = None
         self._activity_sq = 0.0
-        self._noise_state = {name: 0.0 for name in scene.cue_noise}
+        self._noise_state = {name: (0.0, 0.0) for name in scene.cue_noise}
         self.ship: ShipState | None = None
         self.course_rad = scene.reference.heading_rad
 
@@ -156,6 +156,9 @@ class CueGenerator:
         c.heading_error_rad = abs(wrap_pi(values[3] - c.heading_rad)) if modes[3] == "heading" else 0.0
 
     def _add_noise(self, c: Cues, dt: float) -> None:
+        """White noise, or band-limited: white noise through two first-order low-pass stages at
+        `bandwidth_hz` (a second-order roll-off, so the noise has no jagged rate content), scaled
+        so that its standard deviation is `std`."""
         for name, spec in self.scene.cue_noise.items():
             attr = CUES[name][1]
             n = self.rng.gauss(0.0, 1.0)
@@ -163,6 +166,12 @@ class CueGenerator:
                 value = spec.std * n
             else:
                 a = math.exp(-2 * math.pi * spec.bandwidth_hz * dt)
-                value = a * self._noise_state[name] + math.sqrt(1 - a * a) * spec.std * n
-            self._noise_state[name] = value
+                # stage 1 is a Gauss-Markov process of std s1; stage 2 a unity-gain lag of it, whose
+                # variance is s1^2 (1 + a^2) / (1 + a)^2: choose s1 so that stage 2 has std `std`
+                s1 = spec.std * (1 + a) / math.sqrt(1 + a * a)
+                y1, y2 = self._noise_state[name]
+                y1 = a * y1 + math.sqrt(1 - a * a) * s1 * n
+                y2 = a * y2 + (1 - a) * y1
+                self._noise_state[name] = (y1, y2)
+                value = y2
             setattr(c, attr, getattr(c, attr) + value)

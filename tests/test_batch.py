@@ -1,0 +1,41 @@
+"""Monte Carlo batch: seeds give different noisy runs; the table and statistics match the runs."""
+
+import csv
+import json
+
+import pytest
+
+from tpvrt.batch import parse_seeds
+from tpvrt.cli import main
+
+
+def test_parse_seeds():
+    assert parse_seeds("1-4") == [1, 2, 3, 4]
+    assert parse_seeds("3,5,9-10") == [3, 5, 9, 10]
+
+
+@pytest.mark.parametrize("bad", ["a-b", "5-1", "1,,2"])
+def test_bad_seeds_are_a_clear_error(bad, capsys):
+    assert main(["batch", "depart-abort-dve", "--seeds", bad]) == 2
+    assert "--seeds" in capsys.readouterr().err
+
+
+def test_batch_of_a_noisy_scene(tmp_path):
+    out = tmp_path / "mc"
+    assert main(["batch", "depart-abort-dve", "--seeds", "1-3", "--jobs", "2", "--out", str(out)]) == 0
+    rows = list(csv.DictReader(open(out / "batch.csv")))
+    assert [r["seed"] for r in rows] == ["1", "2", "3"]
+    # each row is its own run folder's summary
+    for r in rows:
+        s = json.loads((out / f"seed-{r['seed']}" / "summary.json").read_text())
+        assert s["seed"] == int(r["seed"]) and s["outcome"] == r["outcome"]
+        assert float(r["end_time_s"]) == pytest.approx(s["end_time_s"])
+        assert (r["standards_passed"] == "True") == s["standards"]["passed"]
+    # noise makes the seeds fly differently
+    assert len({r["cockpit_distance_to_endpoint_at_the_end_m"] for r in rows}) == 3
+    stats = json.loads((out / "batch.json").read_text())
+    assert stats["runs"] == 3
+    assert stats["standards_pass_rate"] == pytest.approx(sum(r["standards_passed"] == "True" for r in rows) / 3)
+    d = [float(r["cockpit_distance_to_endpoint_at_the_end_m"]) for r in rows]
+    c = stats["checks"]["cockpit_distance_to_endpoint_at_the_end_m"]
+    assert c["min"] == pytest.approx(min(d)) and c["max"] == pytest.approx(max(d))
