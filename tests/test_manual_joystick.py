@@ -17,15 +17,6 @@ from tpvrt.manual.virtual_joystick import VirtualJoystick  # noqa: E402
 DT = 0.01
 
 
-@pytest.fixture
-def sdl():
-    """A fresh SDL event queue and joystick subsystem per test (SDL is process-global)."""
-    pygame.display.init()
-    pygame.joystick.init()
-    pygame.event.clear()
-    yield
-    pygame.joystick.quit()
-    pygame.display.quit()
 
 
 def model_at(t):

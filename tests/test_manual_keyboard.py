@@ -17,14 +17,6 @@ DT = 0.01
 MODEL = (0.1, -0.05, 0.5, 0.02)
 
 
-@pytest.fixture
-def sdl():
-    pygame.display.init()
-    pygame.joystick.init()
-    pygame.event.clear()
-    yield
-    pygame.joystick.quit()
-    pygame.display.quit()
 
 
 def key(kind, k):
