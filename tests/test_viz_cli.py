@@ -59,3 +59,11 @@ def test_replay_into_a_served_rerun(run_dir, pace):
     else:
         assert figures["rerun_live_delivered"] is True and figures["rerun_frames"] > 0
     assert not (run_dir / "recording.rrd").exists()
+
+
+def test_tpvrt_replay_command_into_meshcat(run_dir, capsys, no_new_servers):
+    """`tpvrt replay RUN_DIR --meshcat`: the viewers through the same replay command as FlightGear."""
+    assert main(["replay", str(run_dir), "--meshcat", "--pace", "60"]) == 0
+    assert not (run_dir / "recording.rrd").exists()
+    assert main(["replay", str(run_dir)]) == 2
+    assert "replay needs --fg HOST:PORT, --rerun" in capsys.readouterr().err

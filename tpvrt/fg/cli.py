@@ -53,14 +53,19 @@ def register(subparsers) -> None:
             p.add_argument("--log-dir", type=Path, default=None, help="write fgfs-VIEW.log files here")
         p.set_defaults(func=func)
 
-    rp = subparsers.add_parser("replay", help="stream a recorded run to FlightGear again",
+    rp = subparsers.add_parser("replay", help="stream a recorded run to FlightGear or the viewers again",
                                description="Stream a run folder's timeseries.csv to FlightGear "
-                                           "(interpolated to the packet rate), without simulating.")
+                                           "(interpolated to the packet rate) and/or the rerun or "
+                                           "meshcat viewers, without simulating.")
     rp.add_argument("run_dir", type=Path, metavar="RUN_DIR")
     add_fg_options(rp)
     rp.add_argument("--pace", default="1.0", metavar="F",
                     help="1.0 as recorded, 0.5 slow motion, 4 faster, max unpaced (default 1.0)")
     rp.add_argument("--scene", default=None, help="scene the run was flown in (default: from summary.json)")
+    rp.add_argument("--rerun", action="store_true", help="replay into a spawned rerun viewer")
+    rp.add_argument("--rerun-web", action="store_true", help="replay into rerun's web viewer (URL printed)")
+    rp.add_argument("--rerun-connect", metavar="URL", help="replay into a running rerun viewer")
+    rp.add_argument("--meshcat", action="store_true", help="replay as a meshcat animation in the browser")
     rp.set_defaults(func=_cmd_replay)
 
 
@@ -145,9 +150,18 @@ def _cmd_replay(args) -> int:
     from ..sinks.base import RunInfo
     from .replay import replay, run_reference
 
-    if not args.fg:
-        raise ConfigError("--fg", None, None, "replay needs at least one --fg HOST:PORT")
-    pace = _parse_pace(args.pace)
+    from ..realtime.pacer import parse_pace
+    from ..viz.cli import rerun_live_mode
+    pace = parse_pace(args.pace)
+    live, url = rerun_live_mode(args)
+    if not args.fg and not live and not args.meshcat:
+        raise ConfigError("--fg", None, None, "replay needs --fg HOST:PORT, --rerun[-web|-connect] or --meshcat")
+    if live or args.meshcat:
+        from ..viz.replay import replay_to_viewers
+        replay_to_viewers(args.run_dir, rerun=bool(live), meshcat=args.meshcat, pace=pace,
+                          rerun_live=live or "spawn", rerun_url=url)
+        if not args.fg:
+            return 0
     sink = sink_from_args(args)
     csv_path = args.run_dir / "timeseries.csv"
     if not csv_path.is_file():
@@ -166,13 +180,3 @@ def _cmd_replay(args) -> int:
     return exit_code
 
 
-def _parse_pace(text: str) -> float | None:
-    if str(text).strip().lower() == "max":
-        return None
-    try:
-        pace = float(text)
-    except ValueError:
-        pace = float("nan")
-    if not pace > 0 or pace == float("inf"):
-        raise ConfigError("--pace", None, None, f"expected a positive number or 'max', got {text!r}")
-    return pace

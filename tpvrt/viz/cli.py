@@ -45,15 +45,11 @@ def rerun_live_mode(args) -> tuple[str | None, str | None]:
 
 
 def parse_pace(text: str | None) -> float | None:
-    if text is None or text == "max":
+    """--pace for the viewers: None (not given) or 'max' sends everything at once."""
+    if text is None:
         return None
-    try:
-        pace = float(text)
-    except ValueError:
-        pace = -1.0
-    if pace <= 0:
-        raise ConfigError("--pace", None, None, f"expected a positive number or 'max', got {text!r}")
-    return pace
+    from ..realtime.pacer import parse_pace as parse
+    return parse(text)
 
 
 def view_command(args) -> int:
