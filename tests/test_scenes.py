@@ -173,3 +173,25 @@ def test_band_limited_cue_noise_has_the_asked_std_and_bandwidth():
     # a second-order process of bandwidth w has rate std ~ std * w; first-order (white-ish) steps
     # would give ~ std * sqrt(2 w / dt) = 18 /s here
     assert statistics.pstdev(rate) < 2 * 2 * math.pi * 0.5
+
+
+def test_air_density_follows_the_scene_elevation():
+    """ISA density at the vehicle's altitude: a high hover pad needs more A109 collective."""
+    import dataclasses
+    from tpvrt.pilot.params import load_pilot
+    from tpvrt.sim import Simulation
+    from tpvrt.vehicle.vehicle import load_vehicle
+
+    def hover(elevation_m):
+        scene = load_scene("hover-steps")
+        scene.reference = dataclasses.replace(scene.reference, elevation_m=elevation_m)
+        sim = Simulation(scene, load_vehicle("a109"), load_pilot("a109-nominal"))
+        for _ in range(100):
+            sim.step()
+        return sim
+
+    low, high = hover(0.0), hover(2000.0)
+    assert low.vehicle.air.rho_kgpm3 == pytest.approx(1.225, rel=2e-3)       # ~6 m up
+    assert high.vehicle.air.rho_kgpm3 == pytest.approx(1.0066, rel=2e-3)     # ISA at 2006 m
+    assert high.trim.controls[2] > low.trim.controls[2] + 0.02
+    assert abs(high.vehicle.state[5]) < 0.05                                 # trimmed: no sink

@@ -25,6 +25,7 @@ from .task.commands import Commands, segment_commands
 from .task.cues import CueGenerator, Cues
 from .task.scene import Scene
 from .vehicle.state import air_relative_body_velocity, dcm_body_to_ned, euler_from_quat, make_state
+from .vehicle.atmosphere import isa_density
 from .vehicle.trim import trim
 from .vehicle.vehicle import Vehicle
 
@@ -79,6 +80,7 @@ class Simulation:
         self.transitions: list[Transition] = []
         self.on_transition: list[Callable[[Transition, "Simulation"], None]] = []
         vehicle.air.wind_ned_mps = scene.wind_ned_mps
+        vehicle.air.rho_kgpm3 = isa_density(scene.reference.elevation_m + scene.initial_altitude_m)
         self._initial_condition()
 
     # -- set-up --------------------------------------------------------------------------------
@@ -142,6 +144,8 @@ class Simulation:
     def _task_and_pilot(self) -> None:
         t = self.time_s
         dm = self.decision
+        # ISA density at the vehicle's altitude, refreshed at the pilot rate (it changes slowly)
+        self.vehicle.air.rho_kgpm3 = isa_density(self.reference.elevation_m - self.vehicle.state[2])
         cues = self.cuegen.generate(t, t - dm.segment_start_s, self.commands, self.pilot_dt)
         tr = dm.update(t, cues)
         if tr is not None:
