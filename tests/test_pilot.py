@@ -1,0 +1,36 @@
+"""Pilot parameter sets and controller options."""
+
+import json
+
+import pytest
+
+from tpvrt import paths
+from tpvrt.cli import main
+from tpvrt.pilot.params import load_pilot
+
+
+@pytest.mark.parametrize("name", paths.list_names(paths.pilots_dir()))
+def test_shipped_pilots_separate_their_loops_by_about_3x(name):
+    """Seed V.C: successive outer-loop crossovers are separated by a factor of 2.5 or 3."""
+    ratios = load_pilot(name).loop_separation()
+    assert ratios and all(2.5 <= r <= 3.3 for r in ratios.values()), ratios
+
+
+def test_second_order_neuromuscular_lag_flies_the_hover_steps(tmp_path):
+    text = open(load_pilot("lynx-nominal").file).read()
+    assert "order = 1\ntime_constant_s = 0.1" in text
+    p = tmp_path / "nm2.toml"
+    p.write_text(text.replace("order = 1\ntime_constant_s = 0.1", "order = 2\nfrequency_radps = 12.0\ndamping = 0.7"))
+    out = tmp_path / "run"
+    assert main(["run", "hover-steps", "--pilot", str(p), "--out", str(out), "--quiet", "--no-plots", "--no-rrd"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["pilot"] == "lynx-nominal"
+    assert summary["outcome"] == "completed" and summary["standards"]["passed"]
+
+
+def test_bad_neuromuscular_order_is_a_clear_error(tmp_path, capsys):
+    text = open(load_pilot("lynx-nominal").file).read()
+    p = tmp_path / "bad.toml"
+    p.write_text(text.replace("order = 1", "order = 3"))
+    assert main(["run", "hover-steps", "--pilot", str(p)]) == 2
+    assert "[neuromuscular] order" in capsys.readouterr().err
