@@ -26,6 +26,7 @@ class DecisionMaker:
         self.index = 0
         self.segment_start_s = 0.0
         self._held_since: float | None = None
+        self.frozen = False          # analysis runs: stay in the active segment, test nothing
 
     @property
     def segment(self) -> Segment:
@@ -37,6 +38,8 @@ class DecisionMaker:
 
     def update(self, time_s: float, cues) -> Transition | None:
         """Test the active segment's decision; return a Transition when it fires."""
+        if self.frozen:
+            return None
         d = self.segment.decision
         elapsed = time_s - self.segment_start_s
         if elapsed < d.after_s:
