@@ -9,9 +9,8 @@ import pytest
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 
-import pygame  # noqa: E402
 
-from tpvrt.manual import ManualBlender, ManualInput, load_profile, parse_profile  # noqa: E402
+from tpvrt.manual import ManualBlender, ManualInput, load_profile  # noqa: E402
 from tpvrt.manual.virtual_joystick import VirtualJoystick  # noqa: E402
 
 DT = 0.01

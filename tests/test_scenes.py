@@ -153,7 +153,6 @@ def test_takeoff_sits_on_the_gear_then_lifts_off_on_the_ground_contact_cue(tmp_p
 
 def test_band_limited_cue_noise_has_the_asked_std_and_bandwidth():
     """The noise model alone: std as asked, and its rate content rolled off (no white jitter)."""
-    import random
     import statistics
     from tpvrt.task.cues import CueGenerator, Cues
     from tpvrt.task.scene import CueNoise

@@ -13,7 +13,6 @@ field values, and checks that the bytes are identical.
 
 from __future__ import annotations
 
-import math
 import os
 import socket
 import sys

@@ -15,7 +15,7 @@ KT = 0.514444
 
 
 def _segments(ax, cols):
-    t, idx, names = cols["time_s"], cols["segment_index"], cols["segment"]
+    t, idx = cols["time_s"], cols["segment_index"]
     for i in range(1, len(t)):
         if idx[i] != idx[i - 1]:
             ax.axvline(t[i], color="0.6", lw=0.8, ls="--")

@@ -19,7 +19,7 @@ from typing import Any, Callable
 from . import __version__
 from .pilot.params import load_pilot
 from .realtime import Decimator, KeyCommand, KeyInput, Pacer, StopSignals
-from .recorder import Recorder, read_columns
+from .recorder import read_columns
 from .sim import Simulation
 from .sinks.base import RunInfo, Sink
 from .task.scene import load_scene

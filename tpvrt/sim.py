@@ -12,7 +12,7 @@ physics steps (their rate divides the physics rate). Everything a sink needs com
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable
 
 from .errors import ConfigError
@@ -21,7 +21,7 @@ from .pilot.controller import PilotController
 from .pilot.decision import DecisionMaker, Transition
 from .pilot.params import PilotParams
 from .sinks.base import Frame
-from .task.commands import Commands, segment_commands
+from .task.commands import segment_commands
 from .task.cues import CueGenerator, Cues
 from .task.scene import Scene
 from .vehicle.state import air_relative_body_velocity, dcm_body_to_ned, euler_from_quat, make_state

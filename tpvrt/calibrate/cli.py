@@ -7,7 +7,6 @@ in metres; then placement (scene benchmark + offset, or explicit lat/lon/alt/hea
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 from pathlib import Path

@@ -8,7 +8,6 @@ import math
 import sys
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 from ..errors import ConfigError
 from .input import ManualInput, parse_axes
