@@ -56,6 +56,8 @@ def add_view_arguments(p) -> None:
     add_fg_options(p)
     p.add_argument("--rerun", action="store_true", help="spawn (or connect to) a live rerun viewer")
     p.add_argument("--rerun-web", action="store_true", help="serve the rerun web viewer and print its URL")
+    p.add_argument("--rerun-connect", metavar="URL", help="stream to a running rerun viewer "
+                   "(e.g. rerun+http://127.0.0.1:9876/proxy)")
     p.add_argument("--no-rrd", action="store_true", help="do not write recording.rrd")
 
 
@@ -67,9 +69,12 @@ def output_sinks(args) -> tuple[list, bool]:
         live = "spawn"
     if getattr(args, "rerun_web", False):
         live = "web"
+    url = getattr(args, "rerun_connect", None)
+    if url:
+        live = "connect"
     if live or not getattr(args, "no_rrd", False):
         from .viz.rerun_sink import RerunSink
-        sinks.append(RerunSink(30.0, live=live))
+        sinks.append(RerunSink(30.0, live=live, connect_url=url))
     from .fg.cli import sink_from_args
     fg = sink_from_args(args)
     if fg is not None:
