@@ -153,6 +153,13 @@ def load_vehicle(name_or_path: str) -> Vehicle:
     name = vt.str("name", path.stem)
     description = vt.str("description", "")
     kind = vt.str("model", required=True)
+    module = vt.str("module", None)      # a user's own model module that registers `kind`
+    if module:
+        import importlib
+        try:
+            importlib.import_module(module)
+        except ImportError as exc:
+            raise vt.error("module", f"cannot import {module!r}: {exc}") from None
     if kind not in MODEL_KINDS:
         _import_model_kinds()
     if kind not in MODEL_KINDS:
