@@ -194,3 +194,40 @@ def test_air_density_follows_the_scene_elevation():
     assert high.vehicle.air.rho_kgpm3 == pytest.approx(1.0066, rel=2e-3)     # ISA at 2006 m
     assert high.trim.controls[2] > low.trim.controls[2] + 0.02
     assert abs(high.vehicle.state[5]) < 0.05                                 # trimmed: no sink
+
+
+def test_cue_noise_stays_out_of_the_recorded_truth(tmp_path):
+    summary, cols, _ = fly("depart-abort-dve", tmp_path, "--seed", "3")
+    # runway heading 090: task x is east, y is south; the record holds the true position
+    assert max(abs(x - e) for x, e in zip(cols["x_m"], cols["east_m"])) < 1e-6
+    assert max(abs(y + n) for y, n in zip(cols["y_m"], cols["north_m"])) < 1e-6
+
+
+def test_ship_deck_start_sits_on_the_moving_deck_then_lifts_off(tmp_path):
+    text = open(load_scene("ddg-stationkeeping").file).read()
+    text = text.replace("altitude_ft = 25             # wheel height above the deck", "altitude_ft = 0")
+    first = text.index("[[segment]]")
+    second = text.index("[[segment]]", first + 1)
+    deck_segment = '''[[segment]]
+name = "on_deck"
+description = "Sit on the deck for 3 s"
+decision = { cue = "time", op = ">=", value_s = 3 }
+longitudinal = { mode = "pitch_attitude", value_deg = 0 }
+lateral = { mode = "roll_attitude", value_deg = 0 }
+vertical = { mode = "climb_rate", value_fpm = -60 }
+directional = { mode = "heading", value_deg = 0 }
+
+'''
+    p = tmp_path / "deck.toml"
+    hover = text[first:second].replace('decision = { cue = "time", op = ">=", value_s = 5 }',
+                                       'decision = { cue = "elapsed", op = ">=", value_s = 20 }')
+    p.write_text(text[:first] + deck_segment + hover)
+    out = tmp_path / "run"
+    assert main(["run", str(p), "--out", str(out), "--quiet", "--no-plots", "--no-rrd", "--duration", "25"]) == 0
+    cols = read_columns(out / "timeseries.csv")
+    on_deck = [i for i, t in enumerate(cols["time_s"]) if 0.3 <= t <= 2.5]
+    assert all(cols["wow_count"][i] == 4 for i in on_deck)                   # on the deck, not the sea
+    assert all(abs(cols["altitude_m"][i]) < 0.1 for i in on_deck)
+    assert all(abs(cols["x_m"][i]) < 0.3 and abs(cols["vx_task_mps"][i]) < 0.1 for i in on_deck)
+    assert all(cols["ve_mps"][i] == pytest.approx(10 * KT, abs=0.1) for i in on_deck)   # moving with the ship
+    assert cols["wow_count"][-1] == 0 and abs(cols["altitude_m"][-1] - 25 * FT) < 2 * FT
