@@ -43,6 +43,9 @@ CASES = [
      'vertical = { mode = "altitude", value_kt = 35 }', ["[segment 1.vertical]", "value_kt", "wrong unit"]),
     ("bad comparison", 'op = ">="', 'op = "=>"', ["[segment 1.decision]", "op"]),
     ("unknown scene kind", 'kind = "runway"', 'kind = "airfield"', ["[environment]", "kind", "airfield"]),
+    ("standard missing its key", "cockpit_within_ft = 20\n", "", ["[standards]", "cockpit_within", "missing"]),
+    ("zero time limit", "time_limit_s = 90", "time_limit_s = 0", ["[scene]", "time_limit_s", "positive"]),
+    ("negative width", "width_m = 45.72", "width_m = -45.72", ["[environment]", "width_m", "positive"]),
 ]
 
 
@@ -139,3 +142,17 @@ def test_vehicle_table_errors(tmp_path, capsys, old, new, key):
     bad.write_text(text.replace(old, new))
     err = run_error(capsys, ["run", "depart-abort", "--vehicle", str(bad)])
     assert key in err, err
+
+
+def test_ship_and_pilot_limits_are_checked(tmp_path, capsys):
+    ship = open(load_scene("ddg-stationkeeping").file).read()
+    p = tmp_path / "ship.toml"
+    p.write_text(ship.replace("spot_from_stern_m = 20", "spot_from_stern_m = 20\nheave_period_s = 0"))
+    err = run_error(capsys, ["run", str(p)])
+    assert "[environment.ship] heave_period_s" in err and "positive" in err
+    from tpvrt.pilot.params import load_pilot
+    pilot = open(load_pilot("lynx-nominal").file).read()
+    q = tmp_path / "pilot.toml"
+    q.write_text(pilot.replace("attitude_limit_deg = 20", "attitude_limit_deg = -20"))
+    err = run_error(capsys, ["run", "hover-steps", "--pilot", str(q)])
+    assert "[longitudinal] attitude_limit_deg" in err

@@ -84,6 +84,13 @@ def test_stationkeeping_reaches_and_holds_each_command(scene, tmp_path):
     assert summary["standards"]["passed"], [c for c in summary["standards"]["checks"] if not c["passed"]]
 
 
+def test_every_recorded_row_is_a_new_instant(tmp_path):
+    _, cols, _ = fly("hover-steps", tmp_path)
+    t = cols["time_s"]
+    assert all(b > a for a, b in zip(t, t[1:]))        # the run's end is not written twice
+    assert t[-1] == pytest.approx(85.0)
+
+
 def test_ddg_commands_are_ship_relative(tmp_path):
     summary, cols, _ = fly("ddg-stationkeeping", tmp_path)
     # the ship steams east at 10 kt: the aircraft moves with it over the ground ...

@@ -144,7 +144,8 @@ class Table:
         return [Table(v, self.file, f"{label or key} {i + 1}") for i, v in enumerate(value)]
 
     def quantity(self, stem: str, kind: str, default: float | None = None, *,
-                 required: bool = False) -> float | None:
+                 required: bool = False, min: float | None = None, max: float | None = None,
+                 positive: bool = False) -> float | None:
         """Read `stem_UNIT` for one unit of `kind` and return it in SI.
 
         Exactly one unit variant may be present; a key `stem_xyz` with a unit of another kind
@@ -165,8 +166,15 @@ class Table:
                                  f"missing; give {stem} as one of {', '.join(stem + '_' + x for x in units)}")
             return default
         unit = found[0]
-        value = self.float(f"{stem}_{unit}")
-        return value * units[unit]
+        key = f"{stem}_{unit}"
+        value = self.float(key) * units[unit]
+        if positive and not value > 0:
+            raise self.error(key, f"must be positive, got {self.data[key]}")
+        if min is not None and value < min:
+            raise self.error(key, f"{self.data[key]} is below the minimum ({min:g} in SI)")
+        if max is not None and value > max:
+            raise self.error(key, f"{self.data[key]} is above the maximum ({max:g} in SI)")
+        return value
 
     def done(self) -> None:
         """Reject every key that was not read."""

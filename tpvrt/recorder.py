@@ -94,7 +94,9 @@ def read_columns(path: Path | str) -> dict[str, list]:
         raise OSError(f"{path} is not a regular file")
     with open(path, newline="") as f:
         reader = csv.reader(f)
-        header = next(reader)
+        header = next(reader, None)
+        if header is None:            # an empty file: a run that stopped before its first row
+            return {}
         cols: dict[str, list] = {h: [] for h in header}
         for row in reader:
             if len(row) != len(header):

@@ -116,6 +116,7 @@ def fly(sim: Simulation, info: RunInfo, sinks: list[Sink], opts: RunOptions,
             for sink in opened:
                 sink.write(frame0)
                 sink.event(0.0, f"segment 1 '{sim.scene.segments[0].name}' begins")
+            written = [sim.step_count] * len(opened)     # the step each sink last wrote
             if pacer is not None:
                 pacer.start()
             steps_left = 0               # frames to step while paused ('s' key)
@@ -157,10 +158,12 @@ def fly(sim: Simulation, info: RunInfo, sinks: list[Sink], opts: RunOptions,
                 sim.step()
                 n = sim.step_count
                 frame = None
-                for sink, dec in zip(opened, schedule):
-                    if dec.due(n) or sim.done:
+                for i, (sink, dec) in enumerate(zip(opened, schedule)):
+                    # due now, or the run just ended: each sink gets the last state, but once
+                    if (dec.due(n) or sim.done) and written[i] != n:
                         frame = frame or sim.frame()
                         sink.write(frame)
+                        written[i] = n
                 if on_frame is not None:
                     command(on_frame(sim, False))
                 if pacer is not None:

@@ -90,10 +90,14 @@ class Simulation:
         course = sc.reference.heading_rad
         psi = course + sc.initial_heading_rad
         ship = self.cuegen.ship_at(0.0)
-        air_speed = sc.initial_speed_mps + (sc.ship.speed_mps if sc.ship else 0.0)
+        # earth velocity in the heading frame: the initial speed along the heading, plus the
+        # ship's speed along its course
+        ship_speed = sc.ship.speed_mps if sc.ship else 0.0
+        forward = sc.initial_speed_mps + ship_speed * math.cos(sc.initial_heading_rad)
+        sideward = -ship_speed * math.sin(sc.initial_heading_rad)
         # trim in free air (a start on the ground is placed there after trimming)
         h_trim = max(sc.initial_altitude_m + v.ground.lowest_point_m(), v._reach + 5.0)
-        tr = trim(v, forward_mps=air_speed, h_m=h_trim, psi_rad=psi)
+        tr = trim(v, forward_mps=forward, sideward_mps=sideward, h_m=h_trim, psi_rad=psi)
         if not tr.converged:
             raise ConfigError(sc.file, "initial", None, f"vehicle {v.name} cannot be trimmed for "
                               f"this initial condition: {tr.message}")
@@ -105,9 +109,10 @@ class Simulation:
         if ship is not None:
             north, east, h = north + ship.north_m, east + ship.east_m, h - ship.down_m
         controls = list(tr.controls)
-        if sc.initial_altitude_m <= 0.0 and air_speed == 0.0:
-            # on the ground: level on the gear, collective below hover so the gear carries load
+        if sc.initial_altitude_m <= 0.0 and sc.initial_speed_mps == 0.0:
+            # on the ground (or deck): level on the gear, moving with it, collective below hover
             state = make_state(north, east, h, psi_rad=psi)
+            state[3:6] = [forward, sideward, 0.0]
             controls[2] = max(0.0, controls[2] - GROUND_START_COLLECTIVE_NORM)
         else:
             state = make_state(north, east, h, phi_rad=tr.phi_rad, theta_rad=tr.theta_rad, psi_rad=psi)
@@ -116,9 +121,11 @@ class Simulation:
         self.controls = list(controls)
         self.model_controls = list(controls)
         self.controller.reset(controls, tr.theta_rad, tr.phi_rad)
+        self._update_ground(0.0)
         self.cues = self.cuegen.generate(0.0, 0.0, None, self.pilot_dt)
         self.commands = segment_commands(self.decision.segment, self.cues)
         self.cues = self.cuegen.generate(0.0, 0.0, self.commands, self.pilot_dt)
+        self.perceived = self.cues
         self._open_segment(0, 0.0)
 
     def _open_segment(self, index: int, t: float) -> None:
@@ -146,20 +153,37 @@ class Simulation:
         dm = self.decision
         # ISA density at the vehicle's altitude, refreshed at the pilot rate (it changes slowly)
         self.vehicle.air.rho_kgpm3 = isa_density(self.reference.elevation_m - self.vehicle.state[2])
-        cues = self.cuegen.generate(t, t - dm.segment_start_s, self.commands, self.pilot_dt)
-        tr = dm.update(t, cues)
+        self._update_ground(t)
+        self.cues = self.cuegen.generate(t, t - dm.segment_start_s, self.commands, self.pilot_dt)
+        seen = self.perceived = self.cuegen.perceive(self.cues, self.commands, self.pilot_dt)
+        tr = dm.update(t, seen)
         if tr is not None:
-            self._transition(tr, cues)
+            self._transition(tr, seen)
             if self.done:
                 return
-        self.cues = cues
-        model = self.controller.step(cues, self.commands, self.pilot_dt)
+        model = self.controller.step(seen, self.commands, self.pilot_dt)
         self.model_controls = model
         if self.manual is not None:
             self.controls, self.authority = self.manual(t, model)
         else:
             self.controls = model
         self.cuegen.update_activity(self.controls, self.pilot_dt)
+
+    def _update_ground(self, t: float) -> None:
+        """What the contact points meet: a ship's deck (moving with it) while over its hull,
+        else the sea or the runway plane at the scene reference (h = 0)."""
+        v, sc = self.vehicle, self.scene
+        ship = self.cuegen.ship_at(t)
+        if ship is None:
+            return
+        c, s_ = math.cos(ship.heading_rad), math.sin(ship.heading_rad)
+        dn, de = v.state[0] - ship.north_m, v.state[1] - ship.east_m
+        x, y = c * dn + s_ * de, -s_ * dn + c * de
+        stern = -sc.ship.spot_from_stern_m
+        if stern <= x <= stern + sc.ship.length_m and abs(y) <= sc.ship.beam_m / 2:
+            v.ground_down_m, v.ground_velocity_ned = ship.down_m, (ship.vn_mps, ship.ve_mps, ship.vd_mps)
+        else:
+            v.ground_down_m, v.ground_velocity_ned = 0.0, (0.0, 0.0, 0.0)
 
     def _transition(self, tr: Transition, cues: Cues) -> None:
         self.transitions.append(tr)
@@ -181,7 +205,9 @@ class Simulation:
         phi, theta, _ = euler_from_quat(s[6], s[7], s[8], s[9])
         contact = self.vehicle.contact
         if any(contact.wow):
-            sink = -self.cues.climb_mps
+            q0, q1, q2, q3 = s[6], s[7], s[8], s[9]    # sink rate relative to the ground or deck
+            sink = (2*(q1*q3 - q0*q2) * s[3] + 2*(q2*q3 + q0*q1) * s[4]
+                    + (q0*q0 - q1*q1 - q2*q2 + q3*q3) * s[5]) - self.vehicle.ground_velocity_ned[2]
             if abs(phi) > CRASH_ATTITUDE_RAD or abs(theta) > CRASH_ATTITUDE_RAD:
                 self.finish("crashed", f"ground contact at {math.degrees(phi):.0f} deg roll, "
                             f"{math.degrees(theta):.0f} deg pitch")
@@ -212,7 +238,11 @@ class Simulation:
 
     # -- outputs -------------------------------------------------------------------------------
     def frame(self) -> Frame:
-        v, c, cmd = self.vehicle, self.cues, self.commands
+        v, cmd = self.vehicle, self.commands
+        c = self.cues
+        if c.time_s != self.time_s:     # cues are from the last pilot step: bring them to now
+            c = self.cuegen.generate(self.time_s, self.time_s - self.decision.segment_start_s, cmd,
+                                     self.pilot_dt)
         s = v.state
         phi, theta, psi = euler_from_quat(s[6], s[7], s[8], s[9])
         rm = dcm_body_to_ned(s[6], s[7], s[8], s[9])

@@ -74,10 +74,10 @@ def _attitude_axis(t: Table) -> AttitudeAxis:
         t.float("rate_gain_norm_per_radps", required=True, min=0.0),
         t.float("integrator_per_s", 0.5, min=0.0),
         t.float("attitude_crossover_radps", required=True, min=0.0),
-        t.quantity("attitude_limit", "angle", required=True),
-        t.quantity("rate_limit", "angular_rate", required=True),
+        t.quantity("attitude_limit", "angle", required=True, positive=True),
+        t.quantity("rate_limit", "angular_rate", required=True, positive=True),
         t.float("velocity_crossover_radps", required=True, min=0.0),
-        t.quantity("velocity_limit", "speed", required=True),
+        t.quantity("velocity_limit", "speed", required=True, positive=True),
         t.float("position_crossover_radps", required=True, min=0.0),
         t.float("braking_decel_g", 0.0, min=0.0) * 9.80665)
     t.done()
@@ -103,14 +103,14 @@ def load_pilot(name_or_path: str) -> PilotParams:
     vt = top.table("vertical", required=True, name="vertical")
     vert = VerticalAxis(vt.float("rate_gain_norm_per_mps", required=True, min=0.0),
                         vt.float("integrator_per_s", 0.5, min=0.0),
-                        vt.quantity("climb_limit", "speed", required=True),
+                        vt.quantity("climb_limit", "speed", required=True, positive=True),
                         vt.float("altitude_crossover_radps", required=True, min=0.0))
     vt.done()
     dt = top.table("directional", required=True, name="directional")
     dire = DirectionalAxis(dt.float("rate_gain_norm_per_radps", required=True, min=0.0),
                            dt.float("integrator_per_s", 0.5, min=0.0),
                            dt.float("heading_crossover_radps", required=True, min=0.0),
-                           dt.quantity("yaw_rate_limit", "angular_rate", required=True))
+                           dt.quantity("yaw_rate_limit", "angular_rate", required=True, positive=True))
     dt.done()
     top.done()
     return PilotParams(name, desc, str(path), order, tc, wn, zeta, lon, lat, vert, dire)

@@ -3,11 +3,13 @@
 Cues are the actual states, task-axis (runway or ship-course) positions and velocities
 (ship-relative on a ship), range / perceived range / tau / glideslope / lineup to the scene's
 target point, control activity, ground contact, and the active commands' errors. Any cue can
-carry Gaussian or band-limited noise (a degraded visual environment), seeded for repeatability.
+carry Gaussian or band-limited noise (a degraded visual environment), seeded for repeatability:
+`generate` gives the true cues, `perceive` what the pilot sees.
 """
 
 from __future__ import annotations
 
+import copy
 import math
 import random
 from dataclasses import dataclass
@@ -142,9 +144,18 @@ class CueGenerator:
         c.at_rest = 1.0 if c.on_ground and c.groundspeed_mps < 0.1 else 0.0
         if commands is not None:
             self._command_errors(c, commands)
-        if self._noise_state:
-            self._add_noise(c, dt)
         return c
+
+    def perceive(self, c: Cues, commands, dt: float) -> Cues:
+        """The cues as the pilot perceives them: `c` itself without cue noise, else a noisy copy
+        (the true cues stay true for the record, the standards and the crash checks)."""
+        if not self._noise_state:
+            return c
+        seen = copy.copy(c)
+        self._add_noise(seen, dt)
+        if commands is not None:
+            self._command_errors(seen, commands)
+        return seen
 
     @staticmethod
     def _command_errors(c: Cues, commands) -> None:

@@ -118,7 +118,7 @@ def load_scene(name_or_path: str) -> Scene:
         name=st.str("name", path.stem), description=st.str("description", ""), file=str(path),
         kind=kind, reference=ref, vehicle=st.str("vehicle", required=True),
         pilot=st.str("pilot", required=True),
-        time_limit_s=st.quantity("time_limit", "time", required=True),
+        time_limit_s=st.quantity("time_limit", "time", required=True, positive=True),
         physics_rate_hz=st.float("physics_rate_hz", 100.0, min=10.0, max=2000.0),
         pilot_rate_hz=st.float("pilot_rate_hz", 50.0, min=1.0, max=2000.0),
         record_rate_hz=st.float("record_rate_hz", 20.0, min=1.0, max=2000.0),
@@ -126,24 +126,24 @@ def load_scene(name_or_path: str) -> Scene:
     st.done()
     if kind == "runway":
         scene.runway_name = env.str("name", "runway")
-        scene.runway_length_m = env.quantity("length", "length", required=True)
-        scene.runway_width_m = env.quantity("width", "length", required=True)
+        scene.runway_length_m = env.quantity("length", "length", required=True, positive=True)
+        scene.runway_width_m = env.quantity("width", "length", required=True, positive=True)
         scene.runway_start_x_m = env.quantity("threshold_x", "length", 0.0)
     elif kind == "ship":
         sh = env.table("ship", required=True)
         scene.ship = Ship(sh.str("name", "ship"), sh.quantity("speed", "speed", 0.0),
-                          sh.quantity("length", "length", required=True),
-                          sh.quantity("beam", "length", required=True),
-                          sh.quantity("deck_height", "length", required=True),
-                          sh.quantity("spot_from_stern", "length", required=True),
-                          sh.quantity("heave_amplitude", "length", 0.0),
-                          sh.quantity("heave_period", "time", 7.0))
+                          sh.quantity("length", "length", required=True, positive=True),
+                          sh.quantity("beam", "length", required=True, positive=True),
+                          sh.quantity("deck_height", "length", required=True, min=0.0),
+                          sh.quantity("spot_from_stern", "length", required=True, min=0.0),
+                          sh.quantity("heave_amplitude", "length", 0.0, min=0.0),
+                          sh.quantity("heave_period", "time", 7.0, positive=True))
         sh.done()
     else:
         env.str("name", "")
     wind = env.table("wind")
     if wind is not None:
-        speed = wind.quantity("speed", "speed", 0.0)
+        speed = wind.quantity("speed", "speed", 0.0, min=0.0)
         frm = wind.quantity("from", "angle", 0.0)     # direction the wind blows from, true
         wind.done()
         scene.wind_ned_mps = (-speed * math.cos(frm), -speed * math.sin(frm), 0.0)
@@ -169,7 +169,7 @@ def load_scene(name_or_path: str) -> Scene:
             if cue not in CUES:
                 raise noise.error(cue, f"unknown cue; known: {', '.join(CUES)}")
             nt = noise.table(cue)
-            scene.cue_noise[cue] = CueNoise(nt.quantity("std", CUES[cue][0], required=True),
+            scene.cue_noise[cue] = CueNoise(nt.quantity("std", CUES[cue][0], required=True, min=0.0),
                                             nt.float("bandwidth_hz", None, min=1e-3))
             nt.done()
         noise.done()
@@ -217,12 +217,13 @@ def _read_segment(t: Table) -> Segment:
 def _read_standards(t: Table) -> dict:
     """Performance standards as data (ADS-33E-style): numbers with units, converted to SI."""
     out: dict = {"kind": t.str("kind", required=True, choices=("depart_abort", "stationkeeping"))}
+    required = {"depart_abort": ("endpoint_x", "cockpit_within"), "stationkeeping": ()}[out["kind"]]
     for stem, kind in (("endpoint_x", "length"), ("cockpit_within", "length"),
                        ("groundspeed_min", "speed"), ("groundspeed_max", "speed"),
                        ("altitude_tolerance", "length"), ("heading_tolerance", "angle"),
                        ("position_tolerance", "length"), ("settle_within", "time"),
                        ("lateral_tolerance", "length")):
-        v = t.quantity(stem, kind)
+        v = t.quantity(stem, kind, required=stem in required, min=0.0 if stem != "endpoint_x" else None)
         if v is not None:
             out[stem] = v
     t.done()

@@ -38,7 +38,8 @@ class Vehicle:
         self.state: list[float] = [0.0] * 13
         self.state[6] = 1.0
         self.air = AirData()
-        self.ground_down_m = 0.0
+        self.ground_down_m = 0.0                      # ground plane (or deck) height, NED down
+        self.ground_velocity_ned = (0.0, 0.0, 0.0)     # its velocity (a ship's deck moves)
         self.contact = ContactInfo([False] * len(ground.points_m))
         if tuple(fcs.names) != tuple(model.actuator_names):
             raise ConfigError(file, "fcs", "actuator", f"FCS actuators {fcs.names} do not match the "
@@ -74,9 +75,10 @@ class Vehicle:
             bu = u + q * pz - r * py
             bv = v + r * px - p * pz
             bw = w + p * py - q * px
-            vn = r11 * bu + r12 * bv + r13 * bw
-            ve = r21 * bu + r22 * bv + r23 * bw
-            vd = r31 * bu + r32 * bv + r33 * bw
+            gvn, gve, gvd = self.ground_velocity_ned     # velocity relative to the ground/deck
+            vn = r11 * bu + r12 * bv + r13 * bw - gvn
+            ve = r21 * bu + r22 * bv + r23 * bw - gve
+            vd = r31 * bu + r32 * bv + r33 * bw - gvd
             fnorm = g.stiffness_npm * depth + g.damping_nspm * vd
             if fnorm <= 0.0:
                 wow.append(False)
