@@ -38,7 +38,9 @@ def time_histories(cols: dict, out: Path, title: str) -> Path:
                              ("col", cols["col_norm"]), ("ped", cols["ped_norm"])]),
         ("control activity (norm/s)", [("activity", cols["control_activity_norm_per_s"])]),
     ]
-    fig, axes = plt.subplots(len(panels), 1, figsize=(10, 11), sharex=True)
+    if "model_power_total_w" in cols:     # a rotor model's power through the maneuver
+        panels.append(("rotor power (kW)", [("total", [p / 1e3 for p in cols["model_power_total_w"]])]))
+    fig, axes = plt.subplots(len(panels), 1, figsize=(10, 2.2 * len(panels)), sharex=True)
     for ax, (label, series) in zip(axes, panels):
         for name, ys in series:
             ax.plot(t, ys, lw=1.2, label=name, ls="--" if "cmd" in name else "-")

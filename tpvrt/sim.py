@@ -291,5 +291,7 @@ class Simulation:
                     "vx_task_mps": c.vx_mps, "vy_task_mps": c.vy_mps,
                     "heading_task_rad": c.heading_rad,
                     "theta_cmd_rad": self.controller.attitude_cmd[0],
-                    "phi_cmd_rad": self.controller.attitude_cmd[1]},
+                    "phi_cmd_rad": self.controller.attitude_cmd[1],
+                    # the force model's own outputs (rotor thrust, power, flapping, ...)
+                    **{f"model_{k}": float(val) for k, val in extras.items() if k != "rotor_rpm"}},
         )
