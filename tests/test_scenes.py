@@ -238,3 +238,14 @@ directional = { mode = "heading", value_deg = 0 }
     assert all(abs(cols["x_m"][i]) < 0.3 and abs(cols["vx_task_mps"][i]) < 0.1 for i in on_deck)
     assert all(cols["ve_mps"][i] == pytest.approx(10 * KT, abs=0.1) for i in on_deck)   # moving with the ship
     assert cols["wow_count"][-1] == 0 and abs(cols["altitude_m"][-1] - 25 * FT) < 2 * FT
+
+
+def test_rotor_model_outputs_are_recorded(tmp_path):
+    _, cols, out = fly("hover-steps", tmp_path, "--vehicle", "a109", "--pilot", "a109-nominal",
+                       "--duration", "4", "--no-rrd")
+    power_kw = [p / 1e3 for p in cols["model_power_total_w"]]
+    # hover power of the A109 data set: ~640 hp = 478 kW (flight-data.md's hand check: ~600 hp)
+    assert all(430 < p < 530 for p in power_kw)
+    thrust = cols["model_thrust_n"]
+    assert all(abs(t - 5401 * 0.45359237 * 9.80665) < 0.1 * 24000 for t in thrust)
+    assert not (out / "recording.rrd").exists()
