@@ -151,10 +151,15 @@ def launch(specs: list[SlaveSpec], log_dir: Path | None = None, env: dict | None
         if log_dir is not None:
             Path(log_dir).mkdir(parents=True, exist_ok=True)
             out = open(Path(log_dir) / f"fgfs-{spec.view}.log", "wb")
-        procs.append(subprocess.Popen(list(spec.argv), stdout=out, stderr=subprocess.STDOUT,
-                                      stdin=subprocess.DEVNULL, env=env, start_new_session=True))
-        if out is not subprocess.DEVNULL:
-            out.close()
+        try:
+            procs.append(subprocess.Popen(list(spec.argv), stdout=out, stderr=subprocess.STDOUT,
+                                          stdin=subprocess.DEVNULL, env=env, start_new_session=True))
+        except OSError:
+            stop(procs)            # no half-started set of slaves left behind
+            raise
+        finally:
+            if out is not subprocess.DEVNULL:
+                out.close()
     return procs
 
 

@@ -49,15 +49,17 @@ class PilotController:
         self.nm_rate = [0.0, 0.0, 0.0, 0.0]     # its derivative (second order)
         self.theta_hover = 0.0
         self.phi_hover = 0.0
-        self.last_demand = [0.0, 0.0, 0.0, 0.0]
         self.attitude_cmd = (0.0, 0.0)          # theta, phi commands of the last step (rad)
+        lo, la, ve, di = params.longitudinal, params.lateral, params.vertical, params.directional
+        self._gains = (lo.rate_gain_norm_per_radps, la.rate_gain_norm_per_radps,
+                       ve.rate_gain_norm_per_mps, di.rate_gain_norm_per_radps)
+        self._kis = (lo.integrator_per_s, la.integrator_per_s, ve.integrator_per_s, di.integrator_per_s)
 
     def reset(self, controls, theta_hover: float, phi_hover: float) -> None:
         """Start in trim: integrators and neuromuscular states hold `controls`."""
         self.integ = list(controls)
         self.nm = list(controls)
         self.nm_rate = [0.0] * 4
-        self.last_demand = list(controls)
         self.theta_hover, self.phi_hover = theta_hover, phi_hover
 
     def step(self, cues, commands, dt: float) -> list[float]:
@@ -112,9 +114,7 @@ class PilotController:
         else:
             rc = vals[3]
         e_ped = rc - cues.r_radps
-        gains = (lo.rate_gain_norm_per_radps, la.rate_gain_norm_per_radps,
-                 ve.rate_gain_norm_per_mps, di.rate_gain_norm_per_radps)
-        kis = (lo.integrator_per_s, la.integrator_per_s, ve.integrator_per_s, di.integrator_per_s)
+        gains, kis = self._gains, self._kis
         errors = (e_lon, e_lat, e_col, e_ped)
         demand = []
         for i in range(4):
@@ -126,7 +126,6 @@ class PilotController:
                 self.integ[i] += k * kis[i] * e * dt
                 self.integ[i] = min(max(self.integ[i], lo_lim), hi_lim)
             demand.append(min(max(self.integ[i] + k * e, lo_lim), hi_lim))
-        self.last_demand = demand
         return self._neuromuscular(demand, dt)
 
     def _neuromuscular(self, demand, dt: float) -> list[float]:
